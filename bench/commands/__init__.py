@@ -1,0 +1,1 @@
+"""Subcommands of ``bench``: every module here with an ``add_subparser(subparsers)`` is one command."""

@@ -1,0 +1,1 @@
+"""Slip controller and Kalman adhesion estimator: pure algorithms and thin stateful shells (no CAN)."""

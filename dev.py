@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""Set up the project's own virtual environment and run a job in it.
+
+    python3 dev.py run [ARGS...]    set up, then `bench run ARGS...` (the main job)
+    python3 dev.py test [ARGS...]   set up, then the test suite (pytest ARGS...)
+    python3 dev.py bench ARGS...    set up, then any `bench` subcommand
+
+Only Python 3.11+ is needed: the script creates `.venv/` beside itself, installs the project with its test
+extra into it (again only when pyproject.toml changed) and runs the job there.
+"""
+from __future__ import annotations
+
+import hashlib
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+VENV = ROOT / ".venv"
+STAMP = VENV / ".installed-pyproject"
+
+
+def _python() -> Path:
+    return VENV / ("Scripts/python.exe" if sys.platform == "win32" else "bin/python")
+
+
+def setup() -> Path:
+    if sys.version_info < (3, 11):
+        sys.exit(f"error: Python 3.11+ is needed, this is {sys.version.split()[0]}")
+    if not _python().exists():
+        print(f"creating {VENV}", flush=True)
+        venv.EnvBuilder(with_pip=True).create(VENV)
+    digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes()).hexdigest()
+    if not STAMP.exists() or STAMP.read_text() != digest:
+        print("installing the project and its test extra into .venv", flush=True)
+        pip = [str(_python()), "-m", "pip", "install", "--disable-pip-version-check", "-q"]
+        subprocess.run([*pip, "--upgrade", "pip"], check=True)
+        subprocess.run([*pip, "-e", f"{ROOT}[test]"], check=True)
+        STAMP.write_text(digest)
+    return _python()
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0] not in {"run", "test", "bench"}:
+        print(__doc__)
+        return 2
+    job, rest = argv[0], argv[1:]
+    python = str(setup())
+    if job == "test":
+        cmd = [python, "-m", "pytest", *rest]
+    elif job == "run":
+        cmd = [python, "-m", "bench", "run", *rest]
+    else:
+        cmd = [python, "-m", "bench", *rest]
+    return subprocess.call(cmd, cwd=ROOT)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
