@@ -1,0 +1,230 @@
+"""Reading recordings back: frames as :class:`can.Message`, decoded channels as dicts, metadata, attachments.
+
+A finished file is read through mcap's indexed reader. A file whose writer never finished (killed process, no
+footer) is refused unless ``allow_incomplete=True``: then mcap's stream reader reads it from the start up to
+the first incomplete record, which recovers every chunk flushed before the writer died. Anything mcap cannot
+read raises :class:`~bench.recording.RecordingError` naming the file.
+"""
+from __future__ import annotations
+
+import json
+import os
+import struct
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import can
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.records import Attachment, Channel, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+
+from .errors import RecordingError
+from .schemas import RAW_TOPIC, frame_from_payload
+
+#: what mcap, lz4 and json raise on damaged bytes
+_READ_ERRORS = (McapError, struct.error, ValueError, EOFError, IndexError, KeyError, RuntimeError)
+
+
+@dataclass(frozen=True)
+class RecordedFrame:
+    """One frame of ``/can/raw``: the python-can message, its log time [ns], sender node and DBC name."""
+
+    message: can.Message
+    log_time_ns: int
+    sender: str | None
+    name: str | None
+
+
+@dataclass(frozen=True)
+class RecordedMessage:
+    """One JSON message of any channel: topic, log time [ns], decoded payload."""
+
+    topic: str
+    log_time_ns: int
+    values: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class _Recovered:
+    """Everything a stream read got out of an unfinished file (in file order)."""
+
+    channels: dict[int, Channel]
+    schemas: dict[int, Schema]
+    messages: list[Message]
+    metadata: list[Metadata]
+    attachments: list[Attachment]
+    error: str
+
+
+class Recording:
+    """An MCAP recording on disk, opened for reading.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.mcap`` file.
+    allow_incomplete : bool
+        Accept a file whose writer never finished and read what its flushed chunks hold.
+
+    Attributes
+    ----------
+    complete : bool
+        ``True`` for a finished file (summary and footer present).
+    recovery_error : str or None
+        For an incomplete file, why reading stopped (the first unreadable record).
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, allow_incomplete: bool = False) -> None:
+        self.path = Path(path)
+        self._recovered: _Recovered | None = None
+        if not self.path.is_file():
+            raise RecordingError(f"{self.path}: no such recording file")
+        try:
+            with open(self.path, "rb") as f:
+                summary = make_reader(f).get_summary()
+            complete = summary is not None
+            problem = "" if complete else "no summary"
+        except _READ_ERRORS as err:
+            complete, problem = False, f"{type(err).__name__}: {err}"
+        self.complete = complete
+        if not complete:
+            if not allow_incomplete:
+                raise RecordingError(f"{self.path}: not a finished MCAP file ({problem}); it is truncated or "
+                                     f"its writer never finished: pass allow_incomplete=True to recover it")
+            self._recovered = self._recover()
+        self.recovery_error = None if self._recovered is None else self._recovered.error
+
+    def _fail(self, err: BaseException) -> RecordingError:
+        return RecordingError(f"{self.path}: unreadable MCAP data ({type(err).__name__}: {err})")
+
+    def _recover(self) -> _Recovered:
+        rec = _Recovered({}, {}, [], [], [], "")
+        error = ""
+        with open(self.path, "rb") as f:
+            records = StreamReader(f, validate_crcs=True).records
+            try:
+                for record in records:
+                    if isinstance(record, Schema):
+                        rec.schemas[record.id] = record
+                    elif isinstance(record, Channel):
+                        rec.channels[record.id] = record
+                    elif isinstance(record, Message):
+                        rec.messages.append(record)
+                    elif isinstance(record, Metadata):
+                        rec.metadata.append(record)
+                    elif isinstance(record, Attachment):
+                        rec.attachments.append(record)
+            except _READ_ERRORS as err:
+                if not rec.schemas and not rec.messages and not rec.metadata and not rec.attachments:
+                    raise self._fail(err) from err
+                error = f"{type(err).__name__}: {err}"
+        rec.messages.sort(key=lambda m: m.log_time)  # stable: equal times keep file (bus) order
+        return _Recovered(rec.channels, rec.schemas, rec.messages, rec.metadata, rec.attachments, error)
+
+    # -- raw records -----------------------------------------------------------------------------------------
+    def _iter(self, topics: Iterable[str] | None) -> Iterator[tuple[Channel, Message]]:
+        wanted = None if topics is None else set(topics)
+        if self._recovered is not None:
+            for msg in self._recovered.messages:
+                channel = self._recovered.channels.get(msg.channel_id)
+                if channel is None:
+                    raise RecordingError(f"{self.path}: message on unknown channel {msg.channel_id}")
+                if wanted is None or channel.topic in wanted:
+                    yield channel, msg
+            return
+        try:
+            with open(self.path, "rb") as f:
+                for _schema, channel, msg in make_reader(f, validate_crcs=True).iter_messages(
+                        topics=None if wanted is None else sorted(wanted), log_time_order=True):
+                    yield channel, msg
+        except _READ_ERRORS as err:
+            raise self._fail(err) from err
+
+    def messages(self, topic: str | Iterable[str] | None = None) -> Iterator[RecordedMessage]:
+        """Messages of ``topic`` (one topic, several, or all), JSON-decoded, in log-time order."""
+        topics = [topic] if isinstance(topic, str) else topic
+        for channel, msg in self._iter(topics):
+            try:
+                values = json.loads(msg.data)
+            except ValueError as err:
+                raise self._fail(err) from err
+            yield RecordedMessage(channel.topic, msg.log_time, values)
+
+    def frames(self) -> Iterator[RecordedFrame]:
+        """The CAN frames of ``/can/raw`` in log-time order (equal times in bus order)."""
+        for rec in self.messages(RAW_TOPIC):
+            try:
+                message = frame_from_payload(rec.values, rec.log_time_ns)
+            except (KeyError, TypeError, ValueError) as err:
+                raise self._fail(err) from err
+            yield RecordedFrame(message, rec.log_time_ns, rec.values.get("sender"), rec.values.get("name"))
+
+    # -- file-level records ----------------------------------------------------------------------------------
+    def topics(self) -> dict[str, int]:
+        """Message count per topic (every channel of the file, including empty ones)."""
+        if self._recovered is not None:
+            counts = {c.topic: 0 for c in self._recovered.channels.values()}
+            names = {c.id: c.topic for c in self._recovered.channels.values()}
+            for msg in self._recovered.messages:
+                counts[names[msg.channel_id]] += 1
+            return counts
+        summary = self._summary()
+        stats = summary.statistics
+        per_channel = {} if stats is None else stats.channel_message_counts
+        return {c.topic: per_channel.get(c.id, 0) for c in summary.channels.values()}
+
+    def schema(self, topic: str) -> dict[str, Any]:
+        """The JSON schema of ``topic``."""
+        if self._recovered is not None:
+            channels, schemas = self._recovered.channels, self._recovered.schemas
+        else:
+            summary = self._summary()
+            channels, schemas = summary.channels, summary.schemas
+        for channel in channels.values():
+            if channel.topic == topic and channel.schema_id in schemas:
+                return json.loads(schemas[channel.schema_id].data)
+        raise RecordingError(f"{self.path}: no channel {topic!r} with a schema")
+
+    def metadata(self) -> dict[str, dict[str, str]]:
+        """Metadata records: name -> {key: value} (values as strings; see ``parse_metadata_value``)."""
+        if self._recovered is not None:
+            return {m.name: dict(m.metadata) for m in self._recovered.metadata}
+        try:
+            with open(self.path, "rb") as f:
+                return {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
+        except _READ_ERRORS as err:
+            raise self._fail(err) from err
+
+    def attachments(self) -> dict[str, bytes]:
+        """Attachments: name -> data (e.g. the DBC file)."""
+        if self._recovered is not None:
+            return {a.name: a.data for a in self._recovered.attachments}
+        try:
+            with open(self.path, "rb") as f:
+                return {a.name: a.data for a in make_reader(f).iter_attachments()}
+        except _READ_ERRORS as err:
+            raise self._fail(err) from err
+
+    def _summary(self) -> Any:
+        try:
+            with open(self.path, "rb") as f:
+                summary = make_reader(f).get_summary()
+        except _READ_ERRORS as err:
+            raise self._fail(err) from err
+        if summary is None:
+            raise RecordingError(f"{self.path}: no summary")
+        return summary
+
+
+def read_frames(path: str | os.PathLike[str], *, allow_incomplete: bool = False) -> Iterator[RecordedFrame]:
+    """The CAN frames recorded in ``path`` (``/can/raw``) in log-time order; see :class:`Recording`."""
+    return Recording(path, allow_incomplete=allow_incomplete).frames()
+
+
+def read_messages(path: str | os.PathLike[str], topic: str | Iterable[str] | None = None, *,
+                  allow_incomplete: bool = False) -> Iterator[RecordedMessage]:
+    """JSON messages of ``topic`` in ``path`` (e.g. ``/can/WheelSpeed``, ``/plant/truth``) in log-time order."""
+    return Recording(path, allow_incomplete=allow_incomplete).messages(topic)

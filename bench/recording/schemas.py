@@ -1,0 +1,215 @@
+"""JSON schemas and JSON payloads of the recording's channels (pure functions, no file access).
+
+Three kinds of channel (all ``message_encoding="json"`` with a ``jsonschema`` schema, so Foxglove opens and
+plots them without a plugin):
+
+``/can/raw``
+    every frame, lossless: identifier, flags, DLC, data bytes (list of ints, plus a hex string for reading),
+    bus channel, sender node. The frame time is the MCAP ``log_time`` (integer ns).
+``/can/<MessageName>``
+    one per DBC message: the decoded signals as numbers (physical values, DBC scaling applied); signals with
+    value tables also get their choice name under ``labels``.
+``/plant/truth``
+    the plant's ground truth: decoded ``PlantTruth`` / ``PlantTruthPeak`` signals or any numbers the caller
+    records.
+"""
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import can
+from cantools.database.can import Message as DbcMessage
+from cantools.database.can import Signal
+
+from .errors import RecordingError
+
+RAW_TOPIC = "/can/raw"
+TRUTH_TOPIC = "/plant/truth"
+#: DBC messages whose signals are mirrored to :data:`TRUTH_TOPIC` by default
+TRUTH_MESSAGES = ("PlantTruth", "PlantTruthPeak")
+#: signals that protect a frame rather than carry a value: not mirrored to the truth channel
+PROTECTION_SIGNALS = frozenset({"CRC", "Counter"})
+JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
+SCHEMA_PREFIX = "adhesion_bench."
+#: key of the decoded-message object holding the value-table names of enum signals
+LABELS_KEY = "labels"
+
+
+def decoded_topic(message_name: str) -> str:
+    """Topic of the decoded channel of DBC message ``message_name`` (``/can/<MessageName>``)."""
+    return f"/can/{message_name}"
+
+
+def dumps(payload: Mapping[str, Any]) -> bytes:
+    """Encode a payload as compact, deterministic UTF-8 JSON (no NaN: JSON has none)."""
+    return json.dumps(payload, separators=(",", ":"), allow_nan=False, ensure_ascii=False).encode("utf-8")
+
+
+def raw_frame_schema() -> dict[str, Any]:
+    """JSON schema of a ``/can/raw`` message (one CAN frame, lossless)."""
+    flag = {"type": "boolean"}
+    return {
+        "$schema": JSON_SCHEMA_DIALECT,
+        "title": SCHEMA_PREFIX + "CanFrame",
+        "description": "One CAN frame as seen on the bus; the frame time is the MCAP log_time [ns].",
+        "type": "object",
+        "properties": {
+            "arbitration_id": {"type": "integer", "minimum": 0, "maximum": 0x1FFFFFFF,
+                               "description": "CAN identifier (11 or 29 bit)"},
+            "is_extended_id": flag, "is_remote_frame": flag, "is_error_frame": flag, "is_fd": flag,
+            "bitrate_switch": flag, "error_state_indicator": flag, "is_rx": flag,
+            "dlc": {"type": "integer", "minimum": 0, "maximum": 64, "description": "data length code [bytes]"},
+            "data": {"type": "array", "items": {"type": "integer", "minimum": 0, "maximum": 255},
+                     "maxItems": 64, "description": "payload bytes"},
+            "data_hex": {"type": "string", "description": "payload as hex, for reading"},
+            "channel": {"type": ["string", "integer", "null"], "description": "bus channel"},
+            "sender": {"type": ["string", "null"], "description": "sending node, when known"},
+            "name": {"type": ["string", "null"], "description": "DBC message name, when the ID is known"},
+        },
+        "required": ["arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame", "is_fd",
+                     "bitrate_switch", "dlc", "data"],
+    }
+
+
+def raw_frame_payload(msg: can.Message, *, sender: str | None, name: str | None) -> dict[str, Any]:
+    """The ``/can/raw`` JSON object of ``msg`` (everything but the timestamp, which is the log time)."""
+    data = bytes(msg.data)
+    channel = msg.channel
+    if channel is not None and not isinstance(channel, (str, int)):
+        channel = str(channel)
+    return {
+        "arbitration_id": int(msg.arbitration_id),
+        "is_extended_id": bool(msg.is_extended_id),
+        "is_remote_frame": bool(msg.is_remote_frame),
+        "is_error_frame": bool(msg.is_error_frame),
+        "is_fd": bool(msg.is_fd),
+        "bitrate_switch": bool(msg.bitrate_switch),
+        "error_state_indicator": bool(msg.error_state_indicator),
+        "is_rx": bool(msg.is_rx),
+        "dlc": int(msg.dlc),
+        "data": list(data),
+        "data_hex": data.hex(),
+        "channel": channel,
+        "sender": sender,
+        "name": name,
+    }
+
+
+def frame_from_payload(payload: Mapping[str, Any], log_time_ns: int) -> can.Message:
+    """Rebuild the :class:`can.Message` of a ``/can/raw`` payload (inverse of :func:`raw_frame_payload`)."""
+    return can.Message(
+        timestamp=log_time_ns / 1_000_000_000,
+        arbitration_id=payload["arbitration_id"],
+        is_extended_id=payload["is_extended_id"],
+        is_remote_frame=payload["is_remote_frame"],
+        is_error_frame=payload["is_error_frame"],
+        is_fd=payload["is_fd"],
+        bitrate_switch=payload["bitrate_switch"],
+        error_state_indicator=payload.get("error_state_indicator", False),
+        is_rx=payload.get("is_rx", True),
+        dlc=payload["dlc"],
+        data=bytes(payload["data"]),
+        channel=payload.get("channel"),
+        check=True,
+    )
+
+
+def _signal_description(signal: Signal) -> str:
+    parts = [signal.comment] if isinstance(signal.comment, str) and signal.comment else []
+    if signal.unit:
+        parts.append(f"unit: {signal.unit}")
+    if signal.minimum is not None or signal.maximum is not None:
+        low = "-inf" if signal.minimum is None else f"{signal.minimum:g}"
+        high = "+inf" if signal.maximum is None else f"{signal.maximum:g}"
+        parts.append(f"range: [{low}, {high}]")
+    parts.append(f"scale {signal.scale:g}, offset {signal.offset:g}")
+    if signal.choices:
+        parts.append("choices: " + ", ".join(f"{int(k)}={v}" for k, v in sorted(signal.choices.items())))
+    return "; ".join(parts)
+
+
+def _signal_property(signal: Signal) -> dict[str, Any]:
+    prop: dict[str, Any] = {"type": ["number", "null"], "description": _signal_description(signal)}
+    if signal.minimum is not None:
+        prop["minimum"] = signal.minimum
+    if signal.maximum is not None:
+        prop["maximum"] = signal.maximum
+    return prop
+
+
+def _signals_schema(title: str, description: str, signals: Iterable[Signal], *,
+                    additional: bool) -> dict[str, Any]:
+    signals = list(signals)
+    names = [s.name for s in signals]
+    if LABELS_KEY in names:
+        raise RecordingError(f"{title}: a signal may not be named {LABELS_KEY!r} (reserved for enum names)")
+    schema: dict[str, Any] = {
+        "$schema": JSON_SCHEMA_DIALECT,
+        "title": title,
+        "description": description,
+        "type": "object",
+        "properties": {s.name: _signal_property(s) for s in signals},
+        "additionalProperties": {"type": ["number", "null"]} if additional else False,
+    }
+    enums = [s for s in signals if s.choices]
+    if enums:
+        schema["properties"][LABELS_KEY] = {
+            "type": "object",
+            "description": "value-table names of the enum signals",
+            "properties": {s.name: {"type": "string", "enum": sorted({str(v) for v in s.choices.values()})}
+                           for s in enums},
+        }
+    return schema
+
+
+def decoded_message_schema(message: DbcMessage) -> dict[str, Any]:
+    """JSON schema of the decoded channel of one DBC message: each signal a number with unit and range."""
+    desc = f"CAN message {message.name} (ID 0x{message.frame_id:X}), physical values of its signals"
+    if isinstance(message.comment, str) and message.comment:
+        desc += f": {message.comment}"
+    return _signals_schema(SCHEMA_PREFIX + message.name, desc, message.signals, additional=False)
+
+
+def truth_schema(messages: Iterable[DbcMessage]) -> dict[str, Any]:
+    """JSON schema of ``/plant/truth``: the value signals of ``messages``; other numbers are allowed too."""
+    signals = [s for m in messages for s in m.signals if s.name not in PROTECTION_SIGNALS]
+    return _signals_schema(SCHEMA_PREFIX + "PlantTruth",
+                           "plant ground truth (bench-only; the controller never reads it)",
+                           signals, additional=True)
+
+
+def _number(value: Any) -> float | int | None:
+    number = value if isinstance(value, (int, float)) else float(value)
+    return number if math.isfinite(number) else None
+
+
+def decoded_payload(message: DbcMessage, signals: Mapping[str, Any]) -> dict[str, Any]:
+    """JSON object of a decoded frame from cantools' ``decode(..., decode_choices=False)`` output.
+
+    Non-finite floats become ``null``; enum signals also get their choice name under ``labels``.
+    """
+    payload: dict[str, Any] = {name: _number(value) for name, value in signals.items()}
+    labels = {}
+    for name, value in signals.items():
+        signal = message.get_signal_by_name(name)
+        if signal.choices:
+            choice = signal.choices.get(signal.scaled_to_raw(value))
+            if choice is not None:
+                labels[name] = str(choice)
+    if labels:
+        payload[LABELS_KEY] = labels
+    return payload
+
+
+def truth_payload(values: Mapping[str, Any]) -> dict[str, Any]:
+    """JSON object of a ``/plant/truth`` record: numbers only (non-finite become ``null``)."""
+    out: dict[str, Any] = {}
+    for name, value in values.items():
+        try:
+            out[str(name)] = _number(value)
+        except (TypeError, ValueError) as err:
+            raise RecordingError(f"plant truth {name!r}: expected a number, got {value!r}") from err
+    return out

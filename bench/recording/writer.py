@@ -1,0 +1,288 @@
+"""The MCAP recorder: every CAN frame raw and decoded, the plant truth, the DBC and what produced the file.
+
+:class:`McapRecorder` is a python-can :class:`can.Listener` (give it to a :class:`can.Notifier`, or call
+:meth:`~McapRecorder.record` yourself to name the sender). The output is deterministic: the same frames and the
+same metadata give the same bytes (nothing in the file comes from the wall clock; the caller passes any
+creation time it wants recorded).
+"""
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from importlib import metadata as importlib_metadata
+from pathlib import Path
+from typing import IO, Any
+
+import can
+import cantools
+from cantools.database.can import Database
+from cantools.database.can import Message as DbcMessage
+from mcap.exceptions import McapError
+from mcap.writer import CompressionType, Writer
+
+from .errors import RecordingError
+from .flush import FlushPolicy, log_time_ns
+from .metadata import metadata_record
+from .schemas import (PROTECTION_SIGNALS, RAW_TOPIC, TRUTH_MESSAGES, TRUTH_TOPIC, decoded_message_schema,
+                      decoded_payload, decoded_topic, dumps, raw_frame_payload, raw_frame_schema, truth_payload,
+                      truth_schema)
+
+_COMPRESSIONS = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD, "none": CompressionType.NONE}
+DBC_MEDIA_TYPE = "text/x-dbc"
+PROFILE = ""
+
+
+def _library_identifier() -> str:
+    try:
+        version = importlib_metadata.version("adhesion-bench")
+    except importlib_metadata.PackageNotFoundError:
+        version = "unknown"
+    return f"adhesion-bench/{version}; mcap-python/{importlib_metadata.version('mcap')}"
+
+
+@dataclass(frozen=True)
+class RecorderStats:
+    """What a recorder has written so far: frames on ``/can/raw``, decoded and undecodable frames, flushes."""
+
+    frames: int
+    decoded: int
+    undecodable: int
+    truth: int
+    flushes: int
+
+
+class McapRecorder(can.Listener):
+    """Record CAN frames to an MCAP file: ``/can/raw``, ``/can/<MessageName>``, ``/plant/truth``.
+
+    Parameters
+    ----------
+    output : str, os.PathLike or binary stream
+        Path of the ``.mcap`` file (parent directories are created) or an open binary stream (left open).
+    dbc : cantools Database
+        Decodes the frames; one decoded channel per message.
+    dbc_file : str or os.PathLike, optional
+        The DBC file ``dbc`` was loaded from: attached byte for byte under its base name. Without it the
+        attachment is cantools' regeneration of ``dbc`` (``adhesion_bench.dbc``).
+    metadata : mapping of str to mapping
+        Metadata records written at the start (name -> {key: value}; non-string values stored as JSON), e.g.
+        ``{"run": {"scenario": ..., "seed": 1}, "creep_law": {...}, "versions": package_versions()}``.
+    flush : FlushPolicy
+        When to close the chunk in progress and push it to the file (default: every second of log time).
+    compression : {"lz4", "zstd", "none"}
+        Chunk compression (zstd needs the ``zstandard`` package).
+    truth_messages : iterable of str
+        DBC messages whose value signals are mirrored to ``/plant/truth`` (those not in the DBC are ignored;
+        pass ``()`` when the caller records the truth itself with :meth:`record_truth`).
+    start_time : float
+        Log time of the DBC attachment [s] (e.g. the simulated start time).
+    create_time_ns : int
+        Creation time written in the attachment [ns since the Unix epoch]; 0 (unknown) keeps files identical.
+    chunk_size : int
+        Chunks are also closed when they exceed this size [bytes].
+    """
+
+    def __init__(self, output: str | os.PathLike[str] | IO[bytes], dbc: Database, *,
+                 dbc_file: str | os.PathLike[str] | None = None,
+                 metadata: Mapping[str, Mapping[str, Any]] | None = None,
+                 flush: FlushPolicy = FlushPolicy(), compression: str = "lz4",
+                 truth_messages: Iterable[str] = TRUTH_MESSAGES, start_time: float = 0.0,
+                 create_time_ns: int = 0, chunk_size: int = 1024 * 1024) -> None:
+        if not isinstance(dbc, Database):
+            raise RecordingError(f"dbc: expected a cantools Database, got {type(dbc).__name__}")
+        if compression not in _COMPRESSIONS:
+            raise RecordingError(f"compression: expected one of {sorted(_COMPRESSIONS)}, got {compression!r}")
+        self._name = str(output) if isinstance(output, (str, os.PathLike)) else repr(output)
+        attachment = self._dbc_attachment(dbc, dbc_file)
+        self._dbc = dbc
+        self._by_id: dict[tuple[int, bool], DbcMessage] = {
+            (m.frame_id, bool(m.is_extended_frame)): m for m in dbc.messages}
+        self._policy = flush
+        self._lock = threading.Lock()
+        self._stream, self._owns_stream = self._open(output)
+        try:
+            self._writer = Writer(self._stream, chunk_size=chunk_size, compression=_COMPRESSIONS[compression])
+        except McapError as err:
+            self._close_stream()
+            raise RecordingError(f"{self._name}: {err}") from err
+        self._writer.start(profile=PROFILE, library=_library_identifier())
+        self._writer.add_attachment(create_time=int(create_time_ns), log_time=log_time_ns(start_time),
+                                    name=attachment[0], media_type=DBC_MEDIA_TYPE, data=attachment[1])
+        self._metadata_names: set[str] = set()
+        for name, data in (metadata or {}).items():
+            self._add_metadata(name, data)
+        self._raw_channel = self._register(RAW_TOPIC, raw_frame_schema(), {})
+        self._decoded_channels = {
+            m.name: self._register(decoded_topic(m.name), decoded_message_schema(m),
+                                   {"frame_id": f"0x{m.frame_id:X}", "is_extended_id": str(m.is_extended_frame)})
+            for m in dbc.messages}
+        names = set(truth_messages)
+        self._truth_sources = frozenset(m.name for m in dbc.messages if m.name in names)
+        self._truth_channel = self._register(
+            TRUTH_TOPIC, truth_schema(m for m in dbc.messages if m.name in self._truth_sources), {})
+        self._frames = self._decoded = self._undecodable = self._truth = self._flushes = 0
+        self._last_flush_log_ns: int | None = None
+        self._last_flush_clock = flush.now()
+        self._finished = False
+
+    # -- construction helpers ------------------------------------------------------------------------------
+    @staticmethod
+    def _dbc_attachment(dbc: Database, dbc_file: str | os.PathLike[str] | None) -> tuple[str, bytes]:
+        if dbc_file is None:
+            return "adhesion_bench.dbc", dbc.as_dbc_string().encode("utf-8")
+        path = Path(dbc_file)
+        return path.name, path.read_bytes()
+
+    def _open(self, output: str | os.PathLike[str] | IO[bytes]) -> tuple[IO[bytes], bool]:
+        if isinstance(output, (str, os.PathLike)):
+            path = Path(output)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            return open(path, "wb"), True
+        return output, False
+
+    def _close_stream(self) -> None:
+        if self._owns_stream:
+            self._stream.close()
+
+    def _register(self, topic: str, schema: Mapping[str, Any], metadata: dict[str, str]) -> int:
+        schema_id = self._writer.register_schema(name=str(schema["title"]), encoding="jsonschema",
+                                                 data=dumps(schema))
+        return self._writer.register_channel(topic=topic, message_encoding="json", schema_id=schema_id,
+                                             metadata=metadata)
+
+    def _add_metadata(self, name: str, data: Mapping[str, Any]) -> None:
+        if name in self._metadata_names:
+            raise RecordingError(f"{self._name}: metadata record {name!r} written twice")
+        self._writer.add_metadata(name, metadata_record(name, data))
+        self._metadata_names.add(name)
+
+    # -- public API ------------------------------------------------------------------------------------------
+    @property
+    def path(self) -> str:
+        """The output path (or the stream's repr)."""
+        return self._name
+
+    @property
+    def stats(self) -> RecorderStats:
+        """Counts of what was written so far."""
+        return RecorderStats(self._frames, self._decoded, self._undecodable, self._truth, self._flushes)
+
+    @property
+    def finished(self) -> bool:
+        """Whether :meth:`finish` has run (the file is complete and closed)."""
+        return self._finished
+
+    def on_message_received(self, msg: can.Message) -> None:
+        """python-can Listener hook: record ``msg`` (sender from the DBC when it names exactly one)."""
+        self.record(msg)
+
+    def record(self, msg: can.Message, *, sender: str | None = None) -> None:
+        """Record one frame at its timestamp (``msg.timestamp`` [s]) on ``/can/raw`` and its decoded channel.
+
+        ``sender`` names the sending node; when ``None`` the DBC's sender is used if it names exactly one.
+        Frames the DBC does not know or cannot decode go to ``/can/raw`` only.
+        """
+        t = log_time_ns(msg.timestamp)
+        dbc_msg = self._by_id.get((msg.arbitration_id, bool(msg.is_extended_id)))
+        if sender is None and dbc_msg is not None and len(dbc_msg.senders) == 1:
+            sender = dbc_msg.senders[0]
+        raw = dumps(raw_frame_payload(msg, sender=sender, name=None if dbc_msg is None else dbc_msg.name))
+        with self._lock:
+            self._check_open()
+            seq = self._frames & 0xFFFFFFFF
+            self._writer.add_message(self._raw_channel, log_time=t, data=raw, publish_time=t, sequence=seq)
+            self._frames += 1
+            if dbc_msg is not None and not (msg.is_remote_frame or msg.is_error_frame):
+                self._record_decoded(dbc_msg, bytes(msg.data), t, seq)
+            self._maybe_flush(t)
+
+    def record_truth(self, timestamp: float, values: Mapping[str, float]) -> None:
+        """Record the plant's ground truth ``values`` (name -> number, SI) at ``timestamp`` [s] on ``/plant/truth``."""
+        t = log_time_ns(timestamp)
+        data = dumps(truth_payload(values))
+        with self._lock:
+            self._check_open()
+            self._writer.add_message(self._truth_channel, log_time=t, data=data, publish_time=t,
+                                     sequence=self._truth & 0xFFFFFFFF)
+            self._truth += 1
+            self._maybe_flush(t)
+
+    def add_metadata(self, name: str, data: Mapping[str, Any]) -> None:
+        """Write one more metadata record (name -> {key: value}); each name at most once per file."""
+        with self._lock:
+            self._check_open()
+            self._add_metadata(name, data)
+
+    def flush(self) -> None:
+        """Close the chunk in progress and push everything to the file now (no-op without new messages)."""
+        with self._lock:
+            self._check_open()
+            self._flush_now()
+
+    def maybe_flush(self) -> None:
+        """Flush if the policy's injected clock says so (call it from a real-time loop when frames are rare)."""
+        with self._lock:
+            if not self._finished and self._policy.due(clock_elapsed=self._clock_elapsed()):
+                self._flush_now()
+
+    def finish(self) -> None:
+        """Write the summary and footer and close the file (idempotent)."""
+        with self._lock:
+            if self._finished:
+                return
+            self._finished = True
+            try:
+                self._writer.finish()
+                self._stream.flush()
+            finally:
+                self._close_stream()
+
+    def stop(self) -> None:
+        """python-can Listener hook: same as :meth:`finish`."""
+        self.finish()
+
+    def __enter__(self) -> McapRecorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.finish()
+
+    # -- internals -------------------------------------------------------------------------------------------
+    def _check_open(self) -> None:
+        if self._finished:
+            raise RecordingError(f"{self._name}: the recorder is finished, no more records can be written")
+
+    def _record_decoded(self, dbc_msg: DbcMessage, data: bytes, t: int, seq: int) -> None:
+        try:
+            signals = dbc_msg.decode(data, decode_choices=False)
+        except (cantools.database.DecodeError, ValueError, KeyError, IndexError):
+            self._undecodable += 1
+            return
+        self._writer.add_message(self._decoded_channels[dbc_msg.name], log_time=t,
+                                 data=dumps(decoded_payload(dbc_msg, signals)), publish_time=t, sequence=seq)
+        self._decoded += 1
+        if dbc_msg.name in self._truth_sources:
+            values = {k: v for k, v in signals.items() if k not in PROTECTION_SIGNALS}
+            self._writer.add_message(self._truth_channel, log_time=t, data=dumps(truth_payload(values)),
+                                     publish_time=t, sequence=self._truth & 0xFFFFFFFF)
+            self._truth += 1
+
+    def _maybe_flush(self, t: int) -> None:
+        if self._last_flush_log_ns is None:
+            self._last_flush_log_ns = t
+        if self._policy.due(log_elapsed_ns=t - self._last_flush_log_ns, clock_elapsed=self._clock_elapsed()):
+            self._flush_now()
+            self._last_flush_log_ns = t
+
+    def _clock_elapsed(self) -> float | None:
+        now = self._policy.now()
+        return None if now is None or self._last_flush_clock is None else now - self._last_flush_clock
+
+    def _flush_now(self) -> None:
+        self._writer.flush()
+        self._flushes += 1
+        self._last_flush_clock = self._policy.now()
+
+
+__all__ = ["McapRecorder", "RecorderStats"]
