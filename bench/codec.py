@@ -1,0 +1,346 @@
+"""Encoding and decoding of the bench's CAN frames, with AUTOSAR E2E profile 2 protection.
+
+Every message carries ``CRC`` in byte 0 and the alive ``Counter`` in the low nibble of byte 1. The CRC is
+AUTOSAR's CRC-8H2F over bytes 1..n-1 followed by the message's data ID, computed by cantools
+(:func:`cantools.autosar.end_to_end.compute_profile2_crc`); the data ID comes from the DBC
+(:func:`bench.dbc.e2e_data_id`).
+
+Pure pieces: :class:`Codec` (encode/decode, no state beyond the database), :func:`next_counter`,
+:func:`classify_counter`. Thin stateful shells: :class:`AliveCounters` (one counter per sent message) and
+:class:`ReceiveChecker` (last counter per received message, and the tallies of bad frames).
+
+Example
+-------
+>>> codec = Codec.from_dbc()
+>>> msg = codec.message("WheelSpeed", {"WheelAngularSpeed": 60.0}, counter=3, timestamp=0.005)
+>>> frame = codec.decode(msg)
+>>> frame.name, frame.counter, frame.crc_ok, round(frame.signals["WheelAngularSpeed"], 4)
+('WheelSpeed', 3, True, 60.0)
+"""
+from __future__ import annotations
+
+import collections
+import enum
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+import can
+from cantools.autosar.end_to_end import compute_profile2_crc
+from cantools.database.can import Database, Message
+
+from plant.errors import BenchError, ParameterError
+
+from .dbc import E2E_LAYOUT, e2e_data_id, load_dbc
+
+#: the alive counter runs 0..15 and wraps (4 bits, E2E profile 2)
+COUNTER_MODULO = 16
+#: signals the codec fills in itself
+E2E_SIGNALS: tuple[str, ...] = tuple(E2E_LAYOUT)
+
+SignalValue = float | int
+
+
+class FrameError(BenchError, ValueError):
+    """A received frame cannot be decoded: extended ID, wrong length, or bytes that do not decode."""
+
+
+class UnknownFrameError(FrameError, LookupError):
+    """A received frame's arbitration ID is not in the database."""
+
+
+@dataclass(frozen=True, slots=True)
+class DecodedFrame:
+    """One received frame, decoded.
+
+    Attributes
+    ----------
+    name : str
+        Message name from the DBC.
+    frame_id : int
+        11-bit arbitration ID.
+    signals : Mapping[str, float | int]
+        Application signals in physical units (CRC and Counter excluded; enums as their integer values).
+    counter : int
+        Alive counter, 0..15.
+    crc : int
+        The CRC byte as received.
+    crc_ok : bool
+        Whether ``crc`` matches the E2E profile 2 CRC of the received bytes.
+    timestamp : float
+        The frame's timestamp [s] (simulated time in the lockstep bench).
+    """
+
+    name: str
+    frame_id: int
+    signals: Mapping[str, SignalValue]
+    counter: int
+    crc: int
+    crc_ok: bool
+    timestamp: float
+
+
+@dataclass(frozen=True, slots=True)
+class _Spec:
+    message: Message
+    data_id: int
+
+    @property
+    def length(self) -> int:
+        return self.message.length
+
+
+def protect(payload: bytes | bytearray, data_id: int) -> bytes:
+    """Return ``payload`` with byte 0 replaced by its E2E profile 2 CRC for ``data_id`` (0..255)."""
+    out = bytearray(payload)
+    out[0] = compute_profile2_crc(out, data_id)
+    return bytes(out)
+
+
+def crc_matches(payload: bytes | bytearray, data_id: int) -> bool:
+    """Whether byte 0 of ``payload`` is the E2E profile 2 CRC of bytes 1..n-1 and ``data_id``."""
+    return len(payload) >= 2 and payload[0] == compute_profile2_crc(payload, data_id)
+
+
+def next_counter(counter: int) -> int:
+    """The alive counter that follows ``counter``: +1, wrapping 15 -> 0."""
+    return (counter + 1) % COUNTER_MODULO
+
+
+class Codec:
+    """Encode and decode the messages of a cantools database, with alive counter and E2E CRC.
+
+    Parameters
+    ----------
+    database
+        A database that passed :func:`bench.dbc.check_database` (use :meth:`from_dbc` to load and check one).
+    """
+
+    def __init__(self, database: Database) -> None:
+        self._database = database
+        self._by_name = {m.name: _Spec(m, e2e_data_id(m)) for m in database.messages}
+        self._by_id = {s.message.frame_id: s for s in self._by_name.values() if not s.message.is_extended_frame}
+
+    @classmethod
+    def from_dbc(cls, path: str | Path | None = None) -> Codec:
+        """A codec for the DBC at ``path`` (default: the package DBC), loaded and checked by :func:`load_dbc`."""
+        return cls(load_dbc(path))
+
+    @property
+    def database(self) -> Database:
+        """The cantools database the codec was built from."""
+        return self._database
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Names of the messages, in DBC order."""
+        return tuple(self._by_name)
+
+    def frame_id(self, name: str) -> int:
+        """Arbitration ID of message ``name``."""
+        return self._spec(name).message.frame_id
+
+    def data_id(self, name: str) -> int:
+        """E2E data ID of message ``name``."""
+        return self._spec(name).data_id
+
+    def encode(self, name: str, signals: Mapping[str, SignalValue | str], *, counter: int) -> bytes:
+        """Encode message ``name`` into its DLC bytes, with the alive counter and the E2E CRC.
+
+        Parameters
+        ----------
+        name
+            Message name.
+        signals
+            Every application signal of the message (not CRC nor Counter), physical values in the DBC's units;
+            enums as integers or as their labels. cantools encodes strictly: a missing signal or a value outside
+            the DBC's [min, max] is refused.
+        counter
+            Alive counter, 0..15 (see :class:`AliveCounters`).
+
+        Raises
+        ------
+        ParameterError
+            Unknown message, missing or out-of-range signal, CRC/Counter given in ``signals``, bad counter.
+        """
+        spec = self._spec(name)
+        if not isinstance(counter, int) or not 0 <= counter < COUNTER_MODULO:
+            raise ParameterError(f"{name}: counter expected an integer in [0, 15], got {counter!r}")
+        given = [s for s in E2E_SIGNALS if s in signals]
+        if given:
+            raise ParameterError(f"{name}: {', '.join(given)} are set by the codec, do not pass them in signals")
+        data = dict(signals)
+        data["CRC"] = 0
+        data["Counter"] = counter
+        try:
+            payload = spec.message.encode(data, scaling=True, padding=False, strict=True)
+        except Exception as err:  # cantools' EncodeError, and ValueError/TypeError for NaN or non-numbers
+            raise ParameterError(f"{name}: cannot encode: {' '.join(str(err).split())}") from err
+        return protect(payload, spec.data_id)
+
+    def message(self, name: str, signals: Mapping[str, SignalValue | str], *, counter: int,
+                timestamp: float = 0.0, channel: str | int | None = None) -> can.Message:
+        """Encode message ``name`` (see :meth:`encode`) as a classic-CAN :class:`can.Message` stamped ``timestamp`` [s]."""
+        data = self.encode(name, signals, counter=counter)
+        return can.Message(timestamp=timestamp, arbitration_id=self._by_name[name].message.frame_id,
+                           is_extended_id=False, dlc=len(data), data=data, channel=channel, check=True)
+
+    def decode(self, msg: can.Message) -> DecodedFrame:
+        """Decode a received :class:`can.Message` (see :meth:`decode_data`)."""
+        if msg.is_extended_id:
+            raise FrameError(f"frame 0x{msg.arbitration_id:X}: extended IDs are not used on this bus")
+        if msg.is_remote_frame or msg.is_error_frame:
+            raise FrameError(f"frame 0x{msg.arbitration_id:X}: remote and error frames carry no signals")
+        return self.decode_data(msg.arbitration_id, msg.data, timestamp=msg.timestamp)
+
+    def decode_data(self, frame_id: int, data: bytes | bytearray, *, timestamp: float = 0.0) -> DecodedFrame:
+        """Decode the bytes of frame ``frame_id``; a bad CRC is flagged (``crc_ok=False``), not raised.
+
+        Raises
+        ------
+        UnknownFrameError
+            ``frame_id`` is not in the database.
+        FrameError
+            The frame's length differs from the DBC's DLC, or its bytes do not decode.
+        """
+        spec = self._by_id.get(frame_id)
+        if spec is None:
+            raise UnknownFrameError(f"frame 0x{frame_id:X}: unknown arbitration ID")
+        message = spec.message
+        if len(data) != message.length:
+            raise FrameError(f"{message.name} (0x{frame_id:X}): expected {message.length} data bytes, "
+                             f"got {len(data)}")
+        data = bytes(data)
+        try:
+            values = message.decode(data, decode_choices=False, scaling=True)
+        except Exception as err:  # cantools' DecodeError
+            raise FrameError(f"{message.name} (0x{frame_id:X}): cannot decode: {err}") from err
+        crc = int(values.pop("CRC"))
+        counter = int(values.pop("Counter"))
+        return DecodedFrame(name=message.name, frame_id=frame_id, signals=values, counter=counter, crc=crc,
+                            crc_ok=crc_matches(data, spec.data_id), timestamp=float(timestamp))
+
+    def _spec(self, name: str) -> _Spec:
+        try:
+            return self._by_name[name]
+        except KeyError:
+            raise ParameterError(f"unknown message {name!r}; expected one of {', '.join(self._by_name)}") from None
+
+
+class AliveCounters:
+    """Sender side: one alive counter per message name, starting at ``start`` and wrapping 15 -> 0."""
+
+    def __init__(self, *, start: int = 0) -> None:
+        if not 0 <= start < COUNTER_MODULO:
+            raise ParameterError(f"start: expected an integer in [0, 15], got {start!r}")
+        self._start = start
+        self._next: dict[str, int] = {}
+
+    def next(self, name: str) -> int:
+        """The counter to send with the next frame of ``name`` (then advance it)."""
+        value = self._next.get(name, self._start)
+        self._next[name] = next_counter(value)
+        return value
+
+
+class E2EStatus(enum.Enum):
+    """Verdict on one received frame (AUTOSAR E2E profile 2 receiver semantics)."""
+
+    INITIAL = "initial"                  #: first valid frame of this message: accepted
+    OK = "ok"                            #: counter advanced by 1: accepted
+    OK_SOME_LOST = "ok_some_lost"        #: counter jumped by 2..max_delta (frames lost): accepted
+    WRONG_SEQUENCE = "wrong_sequence"    #: counter jumped by more than max_delta: discarded, resynchronised
+    REPEATED = "repeated"                #: same counter as the previous frame (frozen sender): discarded
+    CRC_ERROR = "crc_error"              #: CRC mismatch: discarded, counter state untouched
+
+    @property
+    def accepted(self) -> bool:
+        """Whether the receiver should use the frame's data."""
+        return self in _ACCEPTED
+
+
+_ACCEPTED = frozenset({E2EStatus.INITIAL, E2EStatus.OK, E2EStatus.OK_SOME_LOST})
+
+
+@dataclass(frozen=True, slots=True)
+class CheckResult:
+    """Verdict on one frame: ``status`` and ``lost``, the number of frames missing before it (0 unless a jump)."""
+
+    status: E2EStatus
+    lost: int = 0
+
+    @property
+    def accepted(self) -> bool:
+        """Whether the receiver should use the frame's data."""
+        return self.status.accepted
+
+
+def classify_counter(previous: int | None, counter: int, *, max_delta: int = 2) -> CheckResult:
+    """Classify a CRC-valid frame's counter against the previous accepted one (pure E2E profile 2 logic).
+
+    Parameters
+    ----------
+    previous
+        Counter of the last frame of this message that updated the state, ``None`` before the first.
+    counter
+        Counter of this frame, 0..15.
+    max_delta
+        Largest counter step still accepted (1: no lost frame tolerated), 1..15.
+    """
+    if previous is None:
+        return CheckResult(E2EStatus.INITIAL)
+    delta = (counter - previous) % COUNTER_MODULO
+    if delta == 0:
+        return CheckResult(E2EStatus.REPEATED)
+    if delta == 1:
+        return CheckResult(E2EStatus.OK)
+    status = E2EStatus.OK_SOME_LOST if delta <= max_delta else E2EStatus.WRONG_SEQUENCE
+    return CheckResult(status, lost=delta - 1)
+
+
+class ReceiveChecker:
+    """Receiver side: checks CRC and alive counter of each decoded frame and tallies the verdicts per message.
+
+    Parameters
+    ----------
+    max_delta
+        Largest counter step still accepted (see :func:`classify_counter`).
+    """
+
+    def __init__(self, *, max_delta: int = 2) -> None:
+        if not isinstance(max_delta, int) or not 1 <= max_delta < COUNTER_MODULO:
+            raise ParameterError(f"max_delta: expected an integer in [1, 15], got {max_delta!r}")
+        self._max_delta = max_delta
+        self._last: dict[str, int] = {}
+        self._tally: dict[str, collections.Counter[E2EStatus]] = {}
+        self._lost: collections.Counter[str] = collections.Counter()
+
+    def check(self, frame: DecodedFrame) -> CheckResult:
+        """Verdict on ``frame``; updates the last counter of its message unless the CRC is wrong."""
+        if not frame.crc_ok:
+            result = CheckResult(E2EStatus.CRC_ERROR)
+        else:
+            result = classify_counter(self._last.get(frame.name), frame.counter, max_delta=self._max_delta)
+            self._last[frame.name] = frame.counter
+        self._tally.setdefault(frame.name, collections.Counter())[result.status] += 1
+        self._lost[frame.name] += result.lost
+        return result
+
+    def count(self, name: str, status: E2EStatus | None = None) -> int:
+        """Frames of ``name`` received with verdict ``status`` (all frames if ``None``)."""
+        tally = self._tally.get(name, collections.Counter())
+        return tally.total() if status is None else tally[status]
+
+    def discarded(self, name: str) -> int:
+        """Frames of ``name`` the receiver should have thrown away (CRC error, repeat, wrong sequence)."""
+        tally = self._tally.get(name, collections.Counter())
+        return sum(n for status, n in tally.items() if not status.accepted)
+
+    def lost(self, name: str) -> int:
+        """Frames of ``name`` inferred missing from counter jumps."""
+        return self._lost[name]
+
+    def summary(self) -> dict[str, dict[str, int]]:
+        """Per message: count of every verdict, plus ``lost`` and ``discarded`` (JSON-serialisable)."""
+        return {name: {**{s.value: tally[s] for s in E2EStatus}, "lost": self._lost[name],
+                       "discarded": self.discarded(name)} for name, tally in self._tally.items()}

@@ -1,0 +1,140 @@
+"""Loading and checking the bench's DBC (cantools), and the DBC facts every node needs.
+
+The bench talks to any DBC that carries the messages and signals of :data:`REQUIRED` (names fixed in
+``can_dbc/README.md``; IDs, DLCs, scaling and layout may differ), with the AUTOSAR E2E profile 2 header
+(``CRC`` = byte 0, ``Counter`` = low nibble of byte 1) and a ``GenMsgCycleTime`` on every cyclic message.
+:func:`load_dbc` refuses anything else with a one-line :class:`DbcError` naming the file, the message and
+the signal.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import cantools
+from cantools.database.can import Database, Message
+
+from can_dbc import DEFAULT_DBC
+from plant.errors import BenchError
+
+#: message name -> signal names every DBC of the bench must carry (the table of can_dbc/README.md)
+REQUIRED: dict[str, tuple[str, ...]] = {
+    "RailCondition": ("CRC", "Counter", "FrictionCoefficient", "RoughnessFactor", "ConditionCode", "Grade"),
+    "DriverDemand": ("CRC", "Counter", "TractionDemand"),
+    "TractionCommand": ("CRC", "Counter", "TorqueRequest", "Mode"),
+    "WheelSpeed": ("CRC", "Counter", "WheelAngularSpeed"),
+    "MotorFeedback": ("CRC", "Counter", "MotorTorque"),
+    "VehicleSpeed": ("CRC", "Counter", "GroundSpeed"),
+    "AdhesionEstimate": ("CRC", "Counter", "MuEstimate", "CreepageEstimate", "SlopeEstimate",
+                         "CreepageSetpoint", "ControllerState"),
+    "PlantTruth": ("CRC", "Counter", "TrueCreepage", "CreepForce", "TrueMu", "ContactTemperature"),
+    "PlantTruthPeak": ("CRC", "Counter", "PeakMu", "PeakCreepage", "WheelBulkTemperature", "PlantState"),
+}
+
+#: the only event-driven message; every other required message must declare GenMsgCycleTime
+EVENT_MESSAGES: frozenset[str] = frozenset({"RailCondition"})
+
+#: E2E profile 2 header: signal name -> (start bit, length) in cantools' little-endian numbering
+E2E_LAYOUT: dict[str, tuple[int, int]] = {"CRC": (0, 8), "Counter": (8, 4)}
+
+#: name of the message attribute holding the AUTOSAR E2E data ID (0..255)
+E2E_DATA_ID_ATTRIBUTE = "E2EDataID"
+
+#: classic CAN: standard identifiers and at most 8 data bytes
+MAX_STANDARD_ID = 0x7FF
+MAX_CLASSIC_DLC = 8
+
+
+class DbcError(BenchError, ValueError):
+    """A DBC file cannot be read, or lacks a message, a signal or a property the bench needs."""
+
+
+def load_dbc(path: str | Path | None = None) -> Database:
+    """Load a DBC with cantools and check it carries everything the bench needs.
+
+    Parameters
+    ----------
+    path
+        The DBC file; ``None`` for the package DBC (:data:`can_dbc.DEFAULT_DBC`).
+
+    Returns
+    -------
+    cantools.database.can.Database
+        The database, loaded with cantools' strict checks (no overlapping signals).
+
+    Raises
+    ------
+    DbcError
+        One line naming the file and what is wrong: unreadable or malformed file, a missing message or signal,
+        an extended ID or a DLC above 8, a CRC/Counter not where E2E profile 2 puts them, or a cyclic message
+        without ``GenMsgCycleTime``.
+    """
+    path = Path(DEFAULT_DBC if path is None else path)
+    try:
+        db = cantools.database.load_file(path, database_format="dbc", strict=True)
+    except OSError as err:
+        raise DbcError(f"{path}: cannot read the DBC ({err.strerror or err})") from err
+    except Exception as err:  # cantools raises its own errors, and a few builtins, on malformed files
+        message = " ".join(str(err).split())
+        raise DbcError(f"{path}: malformed DBC: {message}") from err
+    if not isinstance(db, Database):
+        raise DbcError(f"{path}: expected a CAN database, got {type(db).__name__}")
+    check_database(db, source=str(path))
+    return db
+
+
+def check_database(db: Database, *, source: str = "<database>") -> None:
+    """Raise :class:`DbcError` (prefixed with ``source``) unless ``db`` carries everything of :data:`REQUIRED`."""
+    names = {m.name for m in db.messages}
+    for name, signals in REQUIRED.items():
+        if name not in names:
+            raise DbcError(f"{source}: message {name!r} is missing (required: {', '.join(REQUIRED)})")
+        message = db.get_message_by_name(name)
+        present = {s.name for s in message.signals}
+        for signal in signals:
+            if signal not in present:
+                raise DbcError(f"{source}: message {name!r} lacks the required signal {signal!r}")
+        _check_message(message, source)
+
+
+def _check_message(message: Message, source: str) -> None:
+    where = f"{source}: message {message.name!r}"
+    if message.is_extended_frame or message.frame_id > MAX_STANDARD_ID:
+        raise DbcError(f"{where}: expected a standard 11-bit ID, got 0x{message.frame_id:X}")
+    if message.is_fd or message.length > MAX_CLASSIC_DLC:
+        raise DbcError(f"{where}: expected a classic CAN DLC <= {MAX_CLASSIC_DLC}, got {message.length}")
+    for signal_name, (start, length) in E2E_LAYOUT.items():
+        signal = message.get_signal_by_name(signal_name)
+        if (signal.start, signal.length, signal.byte_order, signal.is_signed) != (start, length,
+                                                                                  "little_endian", False):
+            raise DbcError(f"{where}: signal {signal_name!r} must be unsigned {start}|{length}@1+ "
+                           f"(AUTOSAR E2E profile 2), got {signal.start}|{signal.length}")
+    if message.name not in EVENT_MESSAGES and not message.cycle_time:
+        raise DbcError(f"{where}: cyclic message without a GenMsgCycleTime attribute")
+    data_id = e2e_data_id(message)
+    if not 0 <= data_id <= 0xFF:
+        raise DbcError(f"{where}: {E2E_DATA_ID_ATTRIBUTE} expected in [0, 255], got {data_id}")
+
+
+def cycle_time_s(message: Message) -> float | None:
+    """The message's ``GenMsgCycleTime`` in seconds, or ``None`` for an event-driven message."""
+    return message.cycle_time / 1000.0 if message.cycle_time else None
+
+
+def e2e_data_id(message: Message) -> int:
+    """The AUTOSAR E2E profile 2 data ID of ``message`` (0..255).
+
+    Read from the message attribute ``E2EDataID``; a DBC without it falls back to the low byte of the frame ID.
+    The same data ID is used for every counter value (a profile 2 DataIDList of 16 equal entries).
+    """
+    attributes = message.dbc.attributes if message.dbc is not None else {}
+    attribute = attributes.get(E2E_DATA_ID_ATTRIBUTE)
+    if attribute is None:
+        return message.frame_id & 0xFF
+    return int(attribute.value)
+
+
+def add_dbc_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--dbc PATH`` (default: the package DBC) to a command's parser; load it with ``load_dbc(args.dbc)``."""
+    parser.add_argument("--dbc", type=Path, default=None, metavar="PATH",
+                        help=f"DBC file describing the bus (default: the package DBC, {DEFAULT_DBC.name})")
