@@ -1,0 +1,180 @@
+"""The lockstep runner: every node in one process on a simulated clock, frames through python-can buses.
+
+Each node gets its own python-can ``virtual`` :class:`can.BusABC` on one shared channel (real Bus objects;
+frames really travel through them), but python-can's virtual bus delivers instantly and has no bus time, so a
+:class:`bench.busmodel.BusModel` decides when each frame is on the wire and when it reaches the receivers.
+
+One instant ``t`` of the discrete-event loop, in this order (deterministic: nodes in the order given):
+
+1. the frame in flight whose end of frame is ``t`` completes: the runner stamps it with ``t`` (simulated
+   seconds), sends it through the sender's Bus (``preserve_timestamps=True``) and every other node receives it
+   from its own Bus (python-can filters drop identifiers the node does not consume) and ``handle``\\s it;
+2. every node with a timer due at ``t`` runs (``advance``): the frames it returns are queued on the bus model;
+3. the bus model arbitrates: if the bus is free, the lowest queued identifier starts.
+
+At the end of the duration, frames still queued or in flight are carried to the receivers (no new frames), so
+every frame sent is received. The same nodes, seed and duration give the same frames at the same instants.
+"""
+from __future__ import annotations
+
+import itertools
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import can
+
+from plant.errors import ParameterError
+
+from .busmodel import BusModel
+from .clock import NS_PER_S, SimClock, to_ns
+from .nodes.base import Node, NodeStats
+
+_CHANNELS = itertools.count()
+
+
+@dataclass(frozen=True)
+class LockstepResult:
+    """What a lockstep run did.
+
+    Attributes
+    ----------
+    duration_s : float
+        Simulated time of the run [s] (end of the last scheduled instant; the drain after it not included).
+    frames : dict[int, int]
+        Frames carried by the bus per arbitration ID.
+    busy_s : float
+        Time the bus carried bits [s].
+    nodes : dict[str, NodeStats]
+        Per node: frames sent / received per message, bad frames per reason.
+    max_latency_s : dict[int, float]
+        Worst queueing + transmission delay per arbitration ID [s].
+    """
+
+    duration_s: float
+    frames: dict[int, int]
+    busy_s: float
+    nodes: dict[str, NodeStats]
+    max_latency_s: dict[int, float] = field(default_factory=dict)
+
+    @property
+    def bus_load(self) -> float:
+        """Fraction of the run the bus was busy."""
+        return self.busy_s / self.duration_s if self.duration_s > 0 else 0.0
+
+    @property
+    def total_frames(self) -> int:
+        return sum(self.frames.values())
+
+
+class LockstepBench:
+    """Run nodes in lockstep.
+
+    Parameters
+    ----------
+    nodes : sequence of Node
+        The nodes; their names must be distinct. Order decides who runs first at a shared instant.
+    bus_model : BusModel, optional
+        Bus timing (500 kbit/s, exact stuffed lengths by default).
+    channel : str, optional
+        python-can virtual channel name; a fresh private one by default so that benches in one process
+        never hear each other.
+    on_delivery : callable, optional
+        ``on_delivery(transmission)`` for every frame carried (after the receivers handled it).
+    """
+
+    def __init__(self, nodes: Sequence[Node], *, bus_model: BusModel | None = None, channel: str | None = None,
+                 on_delivery: Callable[..., None] | None = None) -> None:
+        names = [n.name for n in nodes]
+        if len(set(names)) != len(names):
+            raise ParameterError(f"nodes: expected distinct names, got {names}")
+        self.nodes = list(nodes)
+        self.bus_model = bus_model or BusModel()
+        self.channel = channel or f"lockstep-{next(_CHANNELS)}"
+        self.clock = SimClock()
+        self._on_delivery = on_delivery
+        self._buses: dict[str, can.BusABC] = {}
+        self._latency: dict[int, int] = {}
+        for node in self.nodes:
+            ids = sorted(getattr(node, "_consumed", {}))
+            filters = [{"can_id": i, "can_mask": 0x7FF, "extended": False} for i in ids] or None
+            if getattr(node, "receives_all", False):
+                filters = None
+            self._buses[node.name] = can.Bus(interface="virtual", channel=self.channel, preserve_timestamps=True,
+                                             receive_own_messages=False, can_filters=filters)
+
+    def close(self) -> None:
+        """Shut the buses down (idempotent)."""
+        for bus in self._buses.values():
+            bus.shutdown()
+        self._buses.clear()
+
+    def __enter__(self) -> "LockstepBench":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _deliver(self, tx) -> None:
+        frame = tx.frame
+        frame.timestamp = tx.end_ns / NS_PER_S
+        self._buses[tx.sender].send(frame)
+        for node in self.nodes:
+            if node.name == tx.sender:
+                continue
+            received = self._buses[node.name].recv(timeout=0)
+            if received is not None:
+                node.handle(received)
+        lat = tx.end_ns - tx.queued_ns
+        ident = frame.arbitration_id
+        if lat > self._latency.get(ident, -1):
+            self._latency[ident] = lat
+        if self._on_delivery is not None:
+            self._on_delivery(tx)
+
+    def run(self, duration_s: float, *, progress: Callable[[float], None] | None = None,
+            progress_every_s: float = 0.5) -> LockstepResult:
+        """Run for ``duration_s`` simulated seconds, then drain the bus and call every node's ``finish``.
+
+        ``progress(t)`` is called with the simulated time [s] every ``progress_every_s`` of simulated time.
+        """
+        end_ns = to_ns(duration_s)
+        if end_ns <= 0:
+            raise ParameterError(f"duration_s: expected > 0 s, got {duration_s!r}")
+        bus = self.bus_model
+        nodes = self.nodes
+        for node in nodes:
+            node.start(0)
+        progress_step = max(1, to_ns(progress_every_s))
+        next_progress = progress_step
+        t = 0
+        while True:
+            due = [n.next_due_ns() for n in nodes]
+            t_nodes = min((d for d in due if d is not None), default=None)
+            t_bus = bus.next_event_ns()
+            candidates = [x for x in (t_nodes if t_nodes is not None and t_nodes <= end_ns else None, t_bus)
+                          if x is not None]
+            if not candidates:
+                break
+            t = max(min(candidates), self.clock.now_ns)
+            self.clock.advance_to(t)
+            tx = bus.complete(t)
+            if tx is not None:
+                self._deliver(tx)
+            if t <= end_ns:
+                for node, d in zip(nodes, due):
+                    if d is not None and d <= t:
+                        for frame in node.advance(t):
+                            bus.submit(frame, sender=node.name, now_ns=t)
+            bus.arbitrate(t)
+            if progress is not None and t >= next_progress:
+                progress(min(t, end_ns) / NS_PER_S)
+                next_progress += progress_step
+        for node in nodes:
+            node.finish()
+        if progress is not None:
+            progress(end_ns / NS_PER_S)
+        return LockstepResult(
+            duration_s=end_ns / NS_PER_S, frames=dict(sorted(bus.frames.items())), busy_s=bus.busy_ns / NS_PER_S,
+            nodes={n.name: n.stats for n in nodes},
+            max_latency_s={k: v / NS_PER_S for k, v in sorted(self._latency.items())})

@@ -1,0 +1,193 @@
+"""The node base class: generic receive checks and periodic transmission; subclasses add the physics.
+
+Public methods do the generic work and call private hooks for the specific (DESIGN.md habit 4, python-can's
+``recv()`` / ``_recv_internal()``):
+
+- :meth:`Node.handle` takes a received :class:`can.Message`, ignores identifiers the node does not consume,
+  decodes it with the codec, checks the E2E CRC and the alive counter (bad frames are counted per reason and
+  discarded) and hands the signals of good frames to :meth:`Node._on_frame`;
+- :meth:`Node.advance` (or :meth:`Node.tick` with float seconds, the real-time loop's calling convention) runs
+  the node's timers due by then -- internal work registered with :meth:`Node._every` (e.g. the plant's 1 ms
+  step) and the periodic transmission of each cyclic message at its DBC ``GenMsgCycleTime`` -- and returns the
+  frames to transmit, encoded with alive counter and CRC.
+
+A node holds no reference to any other node and no bus: whoever runs it moves frames between ``advance`` and
+``handle``. Times are integer nanoseconds of the runner's clock (simulated in lockstep).
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Mapping, Sequence
+
+import can
+
+from plant.errors import ParameterError
+
+from ..clock import NS_PER_S, EventQueue, PeriodicTimer, to_ns
+from ..codec import AliveCounters, Codec, FrameError, ReceiveChecker
+from ..dbc import cycle_time_s
+
+
+@dataclass
+class NodeStats:
+    """What a node sent and received, per message name; bad frames per reason."""
+
+    sent: Counter[str] = field(default_factory=Counter)
+    received: Counter[str] = field(default_factory=Counter)
+    bad: Counter[str] = field(default_factory=Counter)
+
+    @property
+    def bad_total(self) -> int:
+        return sum(self.bad.values())
+
+
+class Node:
+    """Base of every bench node.
+
+    Parameters
+    ----------
+    name : str
+        Node name (the DBC's node name is a good choice: ``Plant``, ``Controller``...).
+    codec : bench.codec.Codec
+        Encoder/decoder of the bench DBC.
+    cyclic : sequence of str
+        Messages this node transmits periodically at their ``GenMsgCycleTime``; their signals come from
+        :meth:`_signals`.
+    consumes : sequence of str
+        Messages this node takes from the bus; others are ignored by :meth:`handle` (not counted as bad).
+    """
+
+    def __init__(self, name: str, *, codec: Codec, cyclic: Sequence[str] = (),
+                 consumes: Sequence[str] = ()) -> None:
+        self.name = name
+        self.codec = codec
+        self.stats = NodeStats()
+        self._outbox: list[can.Message] = []
+        self._counters = AliveCounters()
+        self._timers: list[tuple[PeriodicTimer, Callable[[int], None]]] = []
+        self._oneshots: EventQueue[Callable[[int], None]] = EventQueue()
+        self._started = False
+        self._now_ns = 0
+        db = codec.database
+        self._consumed: dict[int, str] = {}
+        for msg_name in consumes:
+            self._consumed[db.get_message_by_name(msg_name).frame_id] = msg_name
+        self.checker = ReceiveChecker()
+        self._send_cyclic(*cyclic)
+
+    # -- scheduling ------------------------------------------------------------------------------------
+    def _send_cyclic(self, *names: str) -> None:
+        """Transmit each message of ``names`` at its DBC ``GenMsgCycleTime`` from the start on (subclasses
+        that must run internal work first at a shared instant register that with :meth:`_every` before)."""
+        db = self.codec.database
+        for msg_name in names:
+            cycle = cycle_time_s(db.get_message_by_name(msg_name))
+            if cycle is None:
+                raise ParameterError(f"cyclic: message {msg_name} has no GenMsgCycleTime in the DBC")
+            self._every(cycle, self._make_sender(msg_name))
+
+    def _make_sender(self, msg_name: str) -> Callable[[int], None]:
+        def send(now_ns: int) -> None:
+            self.send(msg_name, self._signals(msg_name, now_ns))
+        return send
+
+    def _every(self, period_s: float, callback: Callable[[int], None]) -> None:
+        """Register ``callback(now_ns)`` to run every ``period_s`` [s] from the start (registration order is
+        the order of execution at a shared instant)."""
+        self._timers.append((PeriodicTimer(to_ns(period_s)), callback))
+
+    def _at(self, t_s: float, callback: Callable[[int], None]) -> None:
+        """Register ``callback(now_ns)`` to run once at ``t_s`` [s] of the node's time (before the periodic
+        timers of the same instant)."""
+        self._oneshots.push(to_ns(t_s), callback)
+
+    def start(self, now_ns: int = 0) -> None:
+        """Arm the timers: the first firing of each is at ``now_ns``."""
+        for timer, _ in self._timers:
+            timer.next_ns = int(now_ns)
+        self._now_ns = int(now_ns)
+        self._started = True
+        self._on_start(now_ns)
+
+    def next_due_ns(self) -> int | None:
+        """Earliest instant a timer of this node fires [ns], None if it has none."""
+        due = min((t.next_ns for t, _ in self._timers), default=None)
+        once = self._oneshots.peek_time()
+        if once is None:
+            return due
+        return once if due is None else min(due, once)
+
+    def advance(self, now_ns: int) -> list[can.Message]:
+        """Run everything due at or before ``now_ns`` [ns]; return the frames to transmit, oldest first."""
+        if not self._started:
+            self.start(now_ns)
+        self._now_ns = now_ns
+        for callback in self._oneshots.pop_due(now_ns):
+            callback(now_ns)
+        for timer, callback in self._timers:
+            if timer.fire(now_ns):
+                callback(now_ns)
+        out, self._outbox = self._outbox, []
+        return out
+
+    def tick(self, t: float) -> list[can.Message]:
+        """:meth:`advance` with the time in float seconds (the real-time loop's convention)."""
+        return self.advance(to_ns(t))
+
+    # -- transmission ----------------------------------------------------------------------------------
+    def send(self, msg_name: str, signals: Mapping[str, float]) -> None:
+        """Encode ``msg_name`` with the next alive counter and the CRC and queue it for transmission."""
+        counter = self._counters.next(msg_name)
+        frame = self.codec.message(msg_name, signals, counter=counter, timestamp=self._now_ns / NS_PER_S)
+        self.stats.sent[msg_name] += 1
+        self._outbox.append(frame)
+
+    # -- reception -------------------------------------------------------------------------------------
+    def handle(self, frame: can.Message) -> bool:
+        """Take one received frame: True if it was consumed, False if ignored or discarded as bad."""
+        self._observe(frame)
+        msg_name = self._consumed.get(frame.arbitration_id)
+        if msg_name is None:
+            return False
+        try:
+            decoded = self.codec.decode(frame)
+        except FrameError:
+            self.stats.bad["undecodable"] += 1
+            return False
+        verdict = self.checker.check(decoded)
+        if not verdict.accepted:
+            self.stats.bad[verdict.status.value] += 1
+            return False
+        self.stats.received[msg_name] += 1
+        self._on_frame(msg_name, decoded.signals, to_ns(frame.timestamp))
+        return True
+
+    # -- hooks -----------------------------------------------------------------------------------------
+    def _on_start(self, now_ns: int) -> None:
+        """Hook: the node starts at ``now_ns``."""
+
+    def _observe(self, frame: can.Message) -> None:
+        """Hook: every frame received, before any check (the recorder writes it here)."""
+
+    def _on_frame(self, msg_name: str, signals: Mapping[str, float], t_ns: int) -> None:
+        """Hook: a good frame of a consumed message (signals in physical units), received at ``t_ns``."""
+
+    def _signals(self, msg_name: str, now_ns: int) -> Mapping[str, float]:
+        """Hook: the signals (without CRC and Counter) of the cyclic message ``msg_name`` at ``now_ns``."""
+        raise NotImplementedError(f"{type(self).__name__} sends {msg_name} but does not define _signals")
+
+    def finish(self) -> None:
+        """Hook: the run is over (the recorder closes its file)."""
+
+
+def frames_by_name(codec: Codec, frames: Iterable[can.Message]) -> Counter[str]:
+    """Count frames per message name (unknown IDs as hex)."""
+    db = codec.database
+    out: Counter[str] = Counter()
+    for f in frames:
+        try:
+            out[db.get_message_by_frame_id(f.arbitration_id).name] += 1
+        except KeyError:
+            out[hex(f.arbitration_id)] += 1
+    return out

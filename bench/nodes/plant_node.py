@@ -1,0 +1,124 @@
+"""The plant node: the wheelset drive (plant/drive.py) integrated at 1 ms behind a CAN interface.
+
+Consumes ``TractionCommand`` (``TorqueRequest`` [N m], axle) and ``RailCondition`` (friction level, roughness,
+grade); sends ``WheelSpeed``, ``MotorFeedback`` and ``VehicleSpeed`` through the sensor models, and the
+bench-only ground truth ``PlantTruth`` and ``PlantTruthPeak``. Without a valid ``TractionCommand`` for
+``command_timeout`` the torque request falls to zero (PlantState CommandTimeout).
+
+Timing: at every instant the drive is first integrated up to it (fixed steps of ``step`` seconds with the
+request held), then the messages due are sampled from the new state. The truth outputs are those
+:func:`plant.drive.step` reports, i.e. at the state entering the last step (at most one plant step old).
+"""
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+
+from plant import drive
+from plant.drive import DriveParams, DriveState, RailState
+
+from ..clock import to_ns
+from ..codec import Codec
+from .base import Node
+
+PLANT_RUNNING, PLANT_COMMAND_TIMEOUT, PLANT_STANDSTILL = 0, 1, 2
+
+
+def _clip(x: float, low: float, high: float) -> float:
+    return low if x < low else high if x > high else x
+
+
+class PlantNode(Node):
+    """One driven axle on the bus.
+
+    Parameters
+    ----------
+    params : DriveParams
+        The drive.
+    codec : bench.codec.Codec
+    seed : int
+        Seed of the sensor noise (one ``numpy.random.Generator``).
+    rail : RailState
+        Rail condition until the first ``RailCondition`` frame.
+    step : float
+        Integration step [s].
+    command_timeout : float
+        Torque request falls to zero after this long without a valid ``TractionCommand`` [s].
+    """
+
+    def __init__(self, params: DriveParams, *, codec: Codec, seed: int = 0, rail: RailState = RailState(),
+                 step: float = 1e-3, command_timeout: float = 0.05, name: str = "Plant") -> None:
+        super().__init__(name, codec=codec, consumes=("TractionCommand", "RailCondition"))
+        self.params = params
+        self.rail = rail
+        self.state = DriveState()
+        self.rng = np.random.default_rng(seed)
+        self.torque_request = 0.0
+        self._step_ns = to_ns(step)
+        self._dt = self._step_ns / 1e9
+        self._timeout_ns = to_ns(command_timeout)
+        self._last_step_ns = 0
+        self._last_command_ns: int | None = None
+        self._u = drive.drive_input(0.0, rail)
+        self.outputs = drive.step(self.state, self._u, self._dt, params)[1]
+        self._every(step, self._integrate)
+        self._send_cyclic("WheelSpeed", "MotorFeedback", "VehicleSpeed", "PlantTruth", "PlantTruthPeak")
+
+    # -- inputs ----------------------------------------------------------------------------------------
+    def _on_start(self, now_ns: int) -> None:
+        self._last_step_ns = now_ns
+
+    def _on_frame(self, msg_name: str, signals: Mapping[str, float], t_ns: int) -> None:
+        if msg_name == "TractionCommand":
+            self.torque_request = float(signals["TorqueRequest"])
+            self._last_command_ns = t_ns
+        else:
+            self.rail = RailState(friction=float(signals["FrictionCoefficient"]),
+                                  roughness=float(signals["RoughnessFactor"]), grade=float(signals["Grade"]))
+        self._u = drive.drive_input(self._request(t_ns), self.rail)
+
+    def _commanded(self, now_ns: int) -> bool:
+        return self._last_command_ns is not None and now_ns - self._last_command_ns <= self._timeout_ns
+
+    def _request(self, now_ns: int) -> float:
+        return self.torque_request if self._commanded(now_ns) else 0.0
+
+    # -- dynamics --------------------------------------------------------------------------------------
+    def _integrate(self, now_ns: int) -> None:
+        if not self._commanded(now_ns) and self._u[0] != 0.0:
+            self._u = drive.drive_input(0.0, self.rail)
+        while self._last_step_ns + self._step_ns <= now_ns:
+            self.state, self.outputs = drive.step(self.state, self._u, self._dt, self.params)
+            self._last_step_ns += self._step_ns
+
+    def plant_state(self, now_ns: int) -> int:
+        """PlantState enum value: Standstill, CommandTimeout or Running."""
+        if abs(self.state.speed) < 1e-3 and abs(self.state.torque) < 1.0:
+            return PLANT_STANDSTILL
+        return PLANT_RUNNING if self._commanded(now_ns) else PLANT_COMMAND_TIMEOUT
+
+    # -- outputs ---------------------------------------------------------------------------------------
+    def _signals(self, msg_name: str, now_ns: int) -> Mapping[str, float]:
+        s, out = self.state, self.outputs
+        if msg_name == "WheelSpeed":
+            return {"WheelAngularSpeed": _clip(s.omega, -400.0, 400.0)}
+        if msg_name == "MotorFeedback":
+            return {"MotorTorque": _clip(s.torque, -80e3, 80e3)}
+        if msg_name == "VehicleSpeed":
+            return {"GroundSpeed": _clip(s.speed, -10.0, 120.0)}
+        if msg_name == "PlantTruth":
+            return {"TrueCreepage": _clip(out.creepage, -1.0, 1.0),
+                    "CreepForce": _clip(out.creep_force, -250e3, 250e3),
+                    "TrueMu": _clip(out.traction_coeff, 0.0, 1.0),
+                    "ContactTemperature": _clip(out.contact_temperature, 0.0, 1000.0)}
+        peak_mu, peak_xi = self._peak()
+        return {"PeakMu": _clip(peak_mu, 0.0, 1.0), "PeakCreepage": _clip(peak_xi, -1.0, 1.0),
+                "WheelBulkTemperature": _clip(s.theta_bulk, 0.0, 1000.0), "PlantState": self.plant_state(now_ns)}
+
+    def _peak(self) -> tuple[float, float]:
+        peak = getattr(drive, "creep_peak", None)
+        if peak is None:
+            return 0.0, 0.0
+        mu, xi = peak(self.state.speed, self.state.theta_bulk, self.rail, self.params)
+        return float(mu), float(xi)
