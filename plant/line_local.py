@@ -64,8 +64,8 @@ class _Grid:
     x: np.ndarray          # (n,) cell centres x/a
     pressure: np.ndarray   # (n,) Hertz cell averages p/p0
     influence: np.ndarray  # (n, n) w = ξ + c · influence @ q
-    lower: np.ndarray      # (n, n) unit lower factor, influence = lower @ upper
-    upper: np.ndarray      # (n, n)
+    lower_inv: np.ndarray  # (n, n) inverse of the unit lower factor L (influence = L U, no pivoting)
+    upper_inv: np.ndarray  # (n, n) inverse of U; leading blocks of the inverses invert the leading blocks
     heat: np.ndarray       # (n, n) lower triangular: ∫ over cell j of ds/√(x_i − s), in units of √h
     heat_exit: np.ndarray  # (n,) the same at the trailing edge x = +a
 
@@ -96,12 +96,14 @@ def _grid(n: int) -> _Grid:
     disp = lambda d: _log_integral(d + 0.5) - _log_integral(d - 0.5)  # noqa: E731  u at distance d cells
     influence = disp(k) - disp(k - 1.0)
     lower, upper = _lu_no_pivot(influence)
+    lower_inv = solve_triangular(lower, np.eye(n), lower=True, unit_diagonal=True)
+    upper_inv = solve_triangular(upper, np.eye(n))
     heat = 2.0 * (np.sqrt(np.maximum(k + 0.5, 0.0)) - np.sqrt(np.maximum(k - 0.5, 0.0)))
     d_exit = n - np.arange(n) - 0.5
     heat_exit = 2.0 * (np.sqrt(d_exit + 0.5) - np.sqrt(d_exit - 0.5))
-    for arr in (x, pressure, influence, lower, upper, heat, heat_exit):
+    for arr in (x, pressure, influence, lower_inv, upper_inv, heat, heat_exit):
         arr.setflags(write=False)
-    return _Grid(n, x, pressure, influence, np.asfortranarray(lower), np.asfortranarray(upper), heat, heat_exit)
+    return _Grid(n, x, pressure, influence, lower_inv, upper_inv, heat, heat_exit)
 
 
 @dataclass(frozen=True)
@@ -182,8 +184,7 @@ class _Tangential:
         g, q = self.g, bound.copy()
         if m:
             rhs = -self.xi / self.c - g.influence[:m, m:] @ bound[m:]
-            y = solve_triangular(g.lower[:m, :m], rhs, lower=True, unit_diagonal=True, check_finite=False)
-            q[:m] = solve_triangular(g.upper[:m, :m], y, check_finite=False)
+            q[:m] = g.upper_inv[:m, :m] @ (g.lower_inv[:m, :m] @ rhs)
         return q
 
     def _first_slip_creep(self, m: int, bound: np.ndarray) -> tuple[float, np.ndarray]:
