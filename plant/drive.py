@@ -225,9 +225,8 @@ def _rail_params(p: DriveParams, friction: float, roughness: float) -> tuple[tup
 
 
 
-@dataclass(frozen=True)
-class DriveOutputs:
-    """What the drive shows at one instant (both wheels of the axle).
+class DriveOutputs(NamedTuple):
+    """What the drive shows at one instant (both wheels of the axle); a NamedTuple, cheap to make per step.
 
     Attributes
     ----------
@@ -277,7 +276,7 @@ def _law_forces(p: DriveParams, law_params: dict[str, float], theta_bulk: float,
     if "theta_bulk" in law_params:
         law_params["theta_bulk"] = max(float(theta_bulk), 0.0)
     contact, scale = p.law_contact
-    zeros = np.zeros_like(xi)
+    zeros = np.zeros(xi.shape)
     forces = p.creep_law.function(contact, xi, zeros, zeros, v0, law_params)
     if scale != 1.0:
         forces = CreepForces(forces.fx * scale, forces.fy * scale, forces.normal_load * scale,
@@ -299,6 +298,15 @@ def running_resistance(speed, params: DriveParams) -> tuple[np.ndarray, np.ndarr
     dforce = np.where(av < params.v_static, params.davis_a / params.v_static, 0.0) \
         + params.davis_b + 2.0 * params.davis_c * av
     return force, dforce
+
+
+def _running_resistance_scalar(v: float, p: DriveParams) -> tuple[float, float]:
+    """:func:`running_resistance` for one speed, in plain floats (the per-step path)."""
+    av = abs(v)
+    if av < p.v_static:
+        return p.davis_a * v / p.v_static + math.copysign(p.davis_b * av + p.davis_c * av * av, v), \
+            p.davis_a / p.v_static + p.davis_b + 2.0 * p.davis_c * av
+    return math.copysign(p.davis_a + p.davis_b * av + p.davis_c * av * av, v), p.davis_b + 2.0 * p.davis_c * av
 
 
 def _as_params(params: DriveParams | Mapping[str, object]) -> DriveParams:
@@ -344,10 +352,10 @@ def drive_rhs(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.
     state = DriveState(*(float(c) for c in np.asarray(x, dtype=float).reshape(5)))
     u = np.asarray(u, dtype=float).reshape(4)
     out, (force, _, _, _) = _evaluate(state, u, p)
-    resistance, _ = running_resistance(state.speed, p)
+    resistance, _ = _running_resistance_scalar(state.speed, p)
     target = min(p.max_torque, max(-p.max_torque, float(u[0])))
     return np.array([
-        (2.0 * force - float(resistance) - p.mass * GRAVITY * float(u[3]) * 1e-3) / p.mass,
+        (2.0 * force - resistance - p.mass * GRAVITY * float(u[3]) * 1e-3) / p.mass,
         (state.torque - 2.0 * force * p.wheel_radius) / p.inertia,
         (target - state.torque) / p.torque_lag,
         _heating_rate(state.theta_bulk, out.frictional_power, state.speed, p),
@@ -362,11 +370,16 @@ def drive_output(t: float, x, u, params: DriveParams | Mapping[str, object]) -> 
     """
     p = _as_params(params)
     out, _ = _evaluate(DriveState(*np.asarray(x, dtype=float)), np.asarray(u, dtype=float), p)
-    return np.array([getattr(out, name) for name in DriveOutputs.__dataclass_fields__])
+    return np.array(out, dtype=float)
 
 
-def _evaluate(state: DriveState, u, p: DriveParams) -> tuple[DriveOutputs, tuple[float, float, float, float]]:
-    """Outputs at ``state`` and, for the integrator, (F, dF/dξ of one wheel, ∂ξ/∂v, ∂ξ/∂ω)."""
+def _evaluate(state: DriveState, u, p: DriveParams, curve=None
+              ) -> tuple[DriveOutputs, tuple[float, float, float, float]]:
+    """Outputs at ``state`` and, for the integrator, (F, dF/dξ of one wheel, ∂ξ/∂v, ∂ξ/∂ω).
+
+    With ``curve`` (a :class:`plant.peak.CreepCurve` covering the operating point) the law values come from
+    its table; otherwise from one law call at ξ and ξ + h (the slope by a forward difference).
+    """
     v, omega, torque, theta_b = state.speed, state.omega, state.torque, state.theta_bulk
     friction, roughness = float(u[1]), float(u[2])
     radius = p.wheel_radius
@@ -375,14 +388,18 @@ def _evaluate(state: DriveState, u, p: DriveParams) -> tuple[DriveOutputs, tuple
     xi = slip / v0
     clipped = abs(xi) >= 1.0
     xc = max(-1.0, min(1.0, xi))
-    h = 1e-6 + 1e-3 * abs(xc)
-    x2 = xc + h if xc + h <= 1.0 else xc - h
-    forces = _law_forces(p, p.rail_params(friction, roughness), theta_b, np.array([xc, x2]), np.array([v0, v0]))
-    f0, f1 = float(forces.fx[0]), float(forces.fx[1])
-    slope = (f1 - f0) / (x2 - xc)
+    if curve is not None:
+        f0, slope, mu, temp = curve.at(xc, v0)
+    else:
+        h = 1e-6 + 1e-3 * abs(xc)
+        x2 = xc + h if xc + h <= 1.0 else xc - h
+        forces = _law_forces(p, p.rail_params(friction, roughness), theta_b, np.array([xc, x2]),
+                             np.array([v0, v0]))
+        f0, f1 = float(forces.fx[0]), float(forces.fx[1])
+        slope = (f1 - f0) / (x2 - xc)
+        mu = friction if forces.mu is None else float(forces.mu[0])
+        temp = theta_b if forces.temperature_rise is None else float(forces.temperature_rise[0])
     load = p.wheel_load
-    mu = friction if forces.mu is None else float(forces.mu[0])
-    temp = theta_b if forces.temperature_rise is None else float(forces.temperature_rise[0])
     out = DriveOutputs(creepage=xi, creep_force=2.0 * f0, traction_coeff=f0 / load, slope=slope / load, mu=mu,
                        contact_temperature=temp, frictional_power=abs(2.0 * f0 * slip),
                        motor_torque=torque / p.gear_ratio, motor_speed=omega * p.gear_ratio)
@@ -394,7 +411,7 @@ def _evaluate(state: DriveState, u, p: DriveParams) -> tuple[DriveOutputs, tuple
     return out, (f0, slope, dxi_dv, dxi_dw)
 
 
-def step(state, u, dt: float, params: DriveParams) -> tuple[DriveState, DriveOutputs]:
+def step(state, u, dt: float, params: DriveParams, *, curve=None) -> tuple[DriveState, DriveOutputs]:
     """Advance the drive by ``dt`` [s]: a linearly implicit step, stable at any creep stiffness.
 
     * torque: the exact solution of the first-order lag over the step (the request is held);
@@ -411,6 +428,8 @@ def step(state, u, dt: float, params: DriveParams) -> tuple[DriveState, DriveOut
     u : input (torque request [N m], friction [-], roughness [-], grade [‰]), :func:`drive_input`
     dt : step [s], > 0
     params : DriveParams
+    curve : optional :class:`plant.peak.CreepCurve` that covers the operating point (its ``covers``): law
+        values are then interpolated from it instead of calling the law (what :class:`Drive` does)
 
     Returns
     -------
@@ -421,7 +440,7 @@ def step(state, u, dt: float, params: DriveParams) -> tuple[DriveState, DriveOut
     p = params
     s = state if isinstance(state, DriveState) else DriveState(*(float(c) for c in state))
     t_req, grade = float(u[0]), float(u[3])
-    out, (force, slope, dxi_dv, dxi_dw) = _evaluate(s, u, p)
+    out, (force, slope, dxi_dv, dxi_dw) = _evaluate(s, u, p, curve)
     # torque lag, exact for a held request; its mean over the step drives the wheel
     target = max(-p.max_torque, min(p.max_torque, t_req))
     decay = math.exp(-dt / p.torque_lag)
@@ -429,10 +448,10 @@ def step(state, u, dt: float, params: DriveParams) -> tuple[DriveState, DriveOut
     torque_mean = target + (s.torque - target) * (1.0 - decay) * p.torque_lag / dt
     # linearly implicit Euler on (v, ω)
     m, inertia, radius = p.mass, p.inertia, p.wheel_radius
-    resistance, dresistance = running_resistance(s.speed, p)
-    f_v = (2.0 * force - float(resistance) - m * GRAVITY * grade * 1e-3) / m
+    resistance, dresistance = _running_resistance_scalar(s.speed, p)
+    f_v = (2.0 * force - resistance - m * GRAVITY * grade * 1e-3) / m
     f_w = (torque_mean - 2.0 * force * radius) / inertia
-    a11 = (2.0 * slope * dxi_dv - float(dresistance)) / m
+    a11 = (2.0 * slope * dxi_dv - dresistance) / m
     a12 = 2.0 * slope * dxi_dw / m
     a21 = -2.0 * radius * slope * dxi_dv / inertia
     a22 = -2.0 * radius * slope * dxi_dw / inertia
@@ -446,3 +465,51 @@ def step(state, u, dt: float, params: DriveParams) -> tuple[DriveState, DriveOut
     theta_new = _heating_step(s.theta_bulk, out.frictional_power, s.speed, dt, p)
     new = DriveState(v_new, s.omega + dw, torque_new, theta_new, s.position + 0.5 * (s.speed + v_new) * dt)
     return new, out
+
+
+class Drive:
+    """Thin stateful shell around :func:`step`: holds the state, the rail and a cached creep curve.
+
+    The law is evaluated on a table (:func:`plant.peak.creep_curve`) rebuilt only when the rolling speed
+    leaves its speed bracket (5 %), the bulk temperature moves by more than ``theta_tol`` or the rail
+    changes; each step then costs a table look-up instead of a law call.
+
+    Parameters
+    ----------
+    params : DriveParams
+    state : initial state (default: at rest, cold)
+    rail : initial rail condition
+    theta_tol : bulk temperature change that triggers a new table [K]
+    """
+
+    def __init__(self, params: DriveParams, state: DriveState = DriveState(), rail: RailState = DRY_RAIL, *,
+                 theta_tol: float = 0.1) -> None:
+        self.params = params
+        self.state = DriveState(*(float(c) for c in state))
+        self.rail = rail
+        self.theta_tol = float(theta_tol)
+        self.outputs: DriveOutputs | None = None
+        self._curve = None
+        self.curve_builds = 0
+
+    def curve(self):
+        """The creep curve table at the current operating point (rebuilt if it no longer covers it)."""
+        from .peak import creep_curve  # plant.peak builds on this module
+        v0 = max(abs(self.state.speed), self.params.v_reg)
+        c = self._curve
+        if c is None or not c.covers(v0, self.state.theta_bulk, self.rail, theta_tol=self.theta_tol):
+            c = self._curve = creep_curve(self.params, self.rail, self.state.theta_bulk, v0)
+            self.curve_builds += 1
+        return c
+
+    def step(self, torque_request: float, dt: float) -> DriveOutputs:
+        """Advance by ``dt`` [s] under ``torque_request`` [N m]; returns the outputs at the entering state."""
+        rail = self.rail
+        u = (float(torque_request), rail.friction, rail.roughness, rail.grade)
+        self.state, self.outputs = step(self.state, u, dt, self.params, curve=self.curve())
+        return self.outputs
+
+    def peak(self) -> tuple[float, float]:
+        """(peak F/N [-], creepage at the peak [-]) at the current operating point, from the cached table."""
+        v0 = max(abs(self.state.speed), self.params.v_reg)
+        return self.curve().peak(v0, self.params.wheel_load)
