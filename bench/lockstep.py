@@ -178,3 +178,72 @@ class LockstepBench:
             duration_s=end_ns / NS_PER_S, frames=dict(sorted(bus.frames.items())), busy_s=bus.busy_ns / NS_PER_S,
             nodes={n.name: n.stats for n in nodes},
             max_latency_s={k: v / NS_PER_S for k, v in sorted(self._latency.items())})
+
+
+@dataclass(frozen=True)
+class ScenarioRun:
+    """A scenario run in lockstep: the bus/node statistics and the recording written."""
+
+    result: LockstepResult
+    path: str
+    scenario: str
+    seed: int
+    law: str
+
+    @property
+    def bad_frames(self) -> int:
+        return sum(s.bad_total for s in self.result.nodes.values())
+
+
+def law_metadata(drive_params) -> dict[str, object]:
+    """Versioned name and full parameter set (defaults + overrides) of the drive's creep law."""
+    from plant.laws import get_law
+
+    law = get_law(drive_params.law)
+    params = {spec.name: spec.default for spec in law.params}
+    params.update(dict(drive_params.law_params))
+    return {"name": law.full_name, "params": params, "reference_friction": drive_params.reference_friction}
+
+
+def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None = None, codec=None,
+                 dbc_file=None, progress: Callable[[float], None] | None = None,
+                 extra_metadata: dict[str, dict[str, object]] | None = None) -> ScenarioRun:
+    """Run ``scenario`` (a :class:`bench.scenario.Scenario`) in lockstep with driver, controller, plant and
+    recorder nodes, recording every frame to ``out_path`` (MCAP).
+
+    The recording carries the metadata records ``run`` (scenario, seed, duration, mode), ``scenario``,
+    ``creep_law`` (versioned name and parameters) and ``versions``; no wall-clock time is written, so the same
+    scenario, seed and duration give a byte-identical file.
+    """
+    from controller.creep_pi import CreepPIParams
+
+    from .codec import Codec
+    from .nodes.controller_node import ControllerConfig, ControllerNode
+    from .nodes.driver import DriverNode
+    from .nodes.plant_node import PlantNode
+    from .nodes.recorder_node import RecorderNode
+    from .recording import McapRecorder, package_versions
+
+    codec = codec or Codec.from_dbc(dbc_file)
+    duration = scenario.duration if duration_s is None else float(duration_s)
+    d = scenario.drive
+    law = law_metadata(d)
+    metadata = {
+        "run": {"scenario": scenario.name, "seed": int(seed), "duration_s": duration, "mode": "lockstep"},
+        "scenario": scenario.metadata(),
+        "creep_law": law,
+        "versions": package_versions(),
+        **(extra_metadata or {}),
+    }
+    recorder = McapRecorder(out_path, codec.database, dbc_file=dbc_file, metadata=metadata)
+    config = ControllerConfig(pi=CreepPIParams(wheel_radius=d.wheel_radius, max_torque=d.max_torque),
+                              inertia=d.inertia, normal_load=2.0 * d.wheel_load)
+    nodes = [DriverNode(scenario, codec=codec), ControllerNode(config, codec=codec),
+             PlantNode(d, codec=codec, seed=seed), RecorderNode(recorder, codec=codec)]
+    try:
+        with LockstepBench(nodes) as bench:
+            result = bench.run(duration, progress=progress)
+    finally:
+        recorder.finish()
+    return ScenarioRun(result=result, path=str(out_path), scenario=scenario.name, seed=int(seed),
+                       law=str(law["name"]))

@@ -40,8 +40,8 @@ class CreepPIParams:
     """
 
     setpoint: float = 0.01
-    kp: float = 2.0e5
-    ki: float = 4.0e6
+    kp: float = 1.0e6
+    ki: float = 5.0e7
     wheel_radius: float = 0.5
     v_reg: float = 0.5
     max_torque: float = 60.0e3

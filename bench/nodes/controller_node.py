@@ -72,6 +72,8 @@ class ControllerNode(Node):
         self._omega_t: int | None = None
         self._speed_t: int | None = None
         self._accel = 0.0
+        self._vehicle_accel = 0.0
+        self._now_speed = 0.0
         self.mu_estimate = 0.0
         self.torque = 0.0
         self.state = STATE_INIT
@@ -86,7 +88,10 @@ class ControllerNode(Node):
             self.motor_torque = float(signals["MotorTorque"])
             self._update_estimate()
         elif msg_name == "VehicleSpeed":
-            self.speed, self._speed_t = float(signals["GroundSpeed"]), t_ns
+            speed = float(signals["GroundSpeed"])
+            if self._speed_t is not None and t_ns > self._speed_t:
+                self._vehicle_accel = (speed - self.speed) * NS_PER_S / (t_ns - self._speed_t)
+            self.speed, self._speed_t = speed, t_ns
         elif msg_name == "DriverDemand":
             self.demand = float(signals["TractionDemand"]) / 100.0
 
@@ -101,17 +106,25 @@ class ControllerNode(Node):
         return (self._omega_t is not None and self._speed_t is not None
                 and now_ns - self._omega_t <= self._timeout_ns and now_ns - self._speed_t <= self._timeout_ns)
 
-    @property
-    def creepage(self) -> float:
-        """Creepage measured from the latest wheel and ground speeds [-]."""
+    def ground_speed(self, now_ns: int) -> float:
+        """Ground speed extrapolated to ``now_ns`` from the last two radar samples [m/s] (the radar's 20 ms
+        cycle is four times the wheel speed's: a stale ground speed would bias the creepage while
+        accelerating)."""
+        if self._speed_t is None:
+            return 0.0
+        return self.speed + self._vehicle_accel * (now_ns - self._speed_t) / NS_PER_S
+
+    def measured_creepage(self, now_ns: int) -> float:
+        """Creepage from the latest wheel speed and the extrapolated ground speed [-]."""
         p = self.config.pi
-        return measured_creepage(self.omega, self.speed, wheel_radius=p.wheel_radius, v_reg=p.v_reg)
+        return measured_creepage(self.omega, self.ground_speed(now_ns), wheel_radius=p.wheel_radius,
+                                 v_reg=p.v_reg)
 
     def _signals(self, msg_name: str, now_ns: int) -> Mapping[str, float]:
         if msg_name == "TractionCommand":
             if self._fresh(now_ns):
-                self.torque = self.pi.update(omega=self.omega, speed=self.speed, demand_fraction=self.demand,
-                                             dt=self._dt)
+                self.torque = self.pi.update(omega=self.omega, speed=self.ground_speed(now_ns),
+                                             demand_fraction=self.demand, dt=self._dt)
                 self.state = STATE_ADHESION
                 limit = self.demand * self.config.pi.max_torque
                 mode = MODE_TRACTION if self.torque >= limit - 1.0 else MODE_SLIP_REDUCTION
@@ -121,6 +134,6 @@ class ControllerNode(Node):
                 mode = MODE_SAFE_HOLD
                 self.state = STATE_INIT if self._omega_t is None else STATE_SENSOR_TIMEOUT
             return {"TorqueRequest": self.torque, "Mode": mode}
-        return {"MuEstimate": min(max(self.mu_estimate, 0.0), 1.0), "CreepageEstimate": self.creepage,
+        return {"MuEstimate": min(max(self.mu_estimate, 0.0), 1.0), "CreepageEstimate": min(max(self.measured_creepage(now_ns), -1.0), 1.0),
                 "SlopeEstimate": 0.0, "CreepageSetpoint": self.config.pi.setpoint,
                 "ControllerState": self.state}

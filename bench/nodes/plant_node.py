@@ -17,6 +17,7 @@ import numpy as np
 
 from plant import drive
 from plant.drive import DriveParams, DriveState, RailState
+from plant.peak import creep_peak
 
 from ..clock import to_ns
 from ..codec import Codec
@@ -117,8 +118,5 @@ class PlantNode(Node):
                 "WheelBulkTemperature": _clip(s.theta_bulk, 0.0, 1000.0), "PlantState": self.plant_state(now_ns)}
 
     def _peak(self) -> tuple[float, float]:
-        peak = getattr(drive, "creep_peak", None)
-        if peak is None:
-            return 0.0, 0.0
-        mu, xi = peak(self.state.speed, self.state.theta_bulk, self.rail, self.params)
-        return float(mu), float(xi)
+        peak = creep_peak(self.state.speed, self.state.theta_bulk, self.rail, self.params)
+        return float(peak.traction_coeff), float(peak.creepage)

@@ -1,0 +1,91 @@
+"""``bench run``: run a scenario (lockstep by default), record it to MCAP, plot it, print a summary."""
+from __future__ import annotations
+
+import argparse
+import datetime
+import sys
+import time
+from pathlib import Path
+
+from plant.errors import BenchError, ParameterError
+
+from ..dbc import add_dbc_option
+from ..scenario import DEFAULT_SCENARIO, get_scenario, list_scenarios
+
+
+def add_subparser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "run", help="run a scenario: plant, controller, driver and recorder on a CAN bus",
+        description="Run a scenario in lockstep (one process, simulated clock, python-can virtual buses with a "
+                    "bus timing model); write logs/<date>-<scenario>.mcap and a PNG beside it; print a summary.")
+    p.add_argument("--scenario", default=DEFAULT_SCENARIO.name,
+                   help=f"scenario name (default {DEFAULT_SCENARIO.name}; known: {', '.join(list_scenarios())})")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="simulated seconds (default: the scenario's duration)")
+    p.add_argument("--seed", type=int, default=0, help="seed of every random draw (sensor noise), default 0")
+    p.add_argument("--law", default=None, help="creep law name (default: the scenario's, she-thermal)")
+    p.add_argument("--out", type=Path, default=Path("logs"), metavar="DIR", help="output directory (logs/)")
+    add_dbc_option(p)
+    p.add_argument("--interface", default="virtual", help="python-can interface (lockstep: virtual only)")
+    p.add_argument("--channel", default=None, help="python-can channel (lockstep: a private virtual channel)")
+    p.add_argument("--realtime", action="store_true", help="real-time multi-process mode (not available yet)")
+    p.add_argument("--no-plot", action="store_true", help="skip the PNG")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.realtime:
+        raise BenchError("--realtime: the real-time multi-process mode is not available yet; "
+                         "run without --realtime for the lockstep mode")
+    if args.interface != "virtual":
+        raise ParameterError(f"--interface: the lockstep mode runs on python-can's virtual interface, got "
+                             f"{args.interface!r} (other interfaces need --realtime)")
+    from ..lockstep import run_scenario
+    from ..plots import plot_run
+    from ..summary import load_trace, summarize
+
+    scenario = get_scenario(args.scenario)
+    if args.law is not None:
+        scenario = scenario.with_law(args.law)
+    duration = scenario.duration if args.duration is None else args.duration
+    if not duration > 0:
+        raise ParameterError(f"--duration: expected > 0 s, got {duration!r}")
+    date = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")  # wall clock in the file NAME only
+    out = Path(args.out)
+    path = out / f"{date}-{scenario.name}.mcap"
+    from tqdm import tqdm
+
+    bar = tqdm(total=duration, unit="sim s", file=sys.stderr, disable=args.no_progress,
+               bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} sim s [{elapsed}<{remaining}]")
+    last = [0.0]
+
+    def progress(t: float) -> None:
+        bar.update(t - last[0])
+        last[0] = t
+
+    start = time.perf_counter()
+    try:
+        done = run_scenario(scenario, out_path=path, seed=args.seed, duration_s=duration, dbc_file=args.dbc,
+                            progress=progress)
+    finally:
+        bar.close()
+    wall = time.perf_counter() - start
+    trace = load_trace(path)
+    result = done.result
+    db_names = {}
+    from ..dbc import load_dbc
+
+    db = load_dbc(args.dbc)
+    for ident, n in result.frames.items():
+        db_names[db.get_message_by_frame_id(ident).name] = n
+    summary = summarize(trace, scenario=scenario.name, seed=args.seed, law=done.law, duration_s=duration,
+                        frames=db_names, bus_load=result.bus_load, bad_frames=done.bad_frames, wall_s=wall)
+    print(f"recording {path}")
+    if not args.no_plot:
+        png = path.with_suffix(".png")
+        plot_run(trace, png, title=f"{scenario.name}  seed {args.seed}  {done.law}",
+                 wheel_radius=scenario.drive.wheel_radius)
+        print(f"plot      {png}")
+    print(summary)
+    return 0
