@@ -87,7 +87,7 @@ class Recording:
                 summary = make_reader(f).get_summary()
             complete = summary is not None
             problem = "" if complete else "no summary"
-        except _READ_ERRORS as err:
+        except (*_READ_ERRORS, OSError) as err:  # OSError: seeking before the start of a short file
             complete, problem = False, f"{type(err).__name__}: {err}"
         self.complete = complete
         if not complete:

@@ -43,9 +43,13 @@ def decoded_topic(message_name: str) -> str:
     return f"/can/{message_name}"
 
 
+#: compact, deterministic JSON (an immutable encoder: building one per call costs more than the encoding)
+_ENCODER = json.JSONEncoder(separators=(",", ":"), allow_nan=False, ensure_ascii=False)
+
+
 def dumps(payload: Mapping[str, Any]) -> bytes:
     """Encode a payload as compact, deterministic UTF-8 JSON (no NaN: JSON has none)."""
-    return json.dumps(payload, separators=(",", ":"), allow_nan=False, ensure_ascii=False).encode("utf-8")
+    return _ENCODER.encode(payload).encode("utf-8")
 
 
 def raw_frame_schema() -> dict[str, Any]:
@@ -182,6 +186,8 @@ def truth_schema(messages: Iterable[DbcMessage]) -> dict[str, Any]:
 
 
 def _number(value: Any) -> float | int | None:
+    if type(value) is int:
+        return value
     number = value if isinstance(value, (int, float)) else float(value)
     return number if math.isfinite(number) else None
 
@@ -193,12 +199,11 @@ def decoded_payload(message: DbcMessage, signals: Mapping[str, Any]) -> dict[str
     """
     payload: dict[str, Any] = {name: _number(value) for name, value in signals.items()}
     labels = {}
-    for name, value in signals.items():
-        signal = message.get_signal_by_name(name)
-        if signal.choices:
-            choice = signal.choices.get(signal.scaled_to_raw(value))
+    for signal in message.signals:
+        if signal.choices and signal.name in signals:
+            choice = signal.choices.get(signal.scaled_to_raw(signals[signal.name]))
             if choice is not None:
-                labels[name] = str(choice)
+                labels[signal.name] = str(choice)
     if labels:
         payload[LABELS_KEY] = labels
     return payload
