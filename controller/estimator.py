@@ -1,0 +1,223 @@
+"""Kalman estimator of the adhesion in use, the creepage and the local slope of the creep curve.
+
+Design
+------
+**Adhesion filter** (linear Kalman filter, filterpy). State ``x = [omega, v, mu, mu_dot]``, shape (4,):
+wheel angular speed [rad/s], vehicle speed [m/s], traction coefficient in use mu = Fx/N [-] and its rate
+[1/s]. The measured axle torque T (motor torque feedback, already lagged by the motor) is the *input*::
+
+    J domega/dt = T - mu N R          (wheel dynamics, the brief's equation)
+    M dv/dt     = mu N                (vehicle; resistance and grade are left to the process noise)
+    d mu_dot/dt = w,  E[w w] = mu_jerk (adhesion changes as an integrated random walk)
+
+Treating mu as a state (instead of mu(xi) through a creep law) keeps the model linear, so a plain
+``KalmanFilter`` is exact, needs no creep-law knowledge (the law in the plant is unknown and temperature
+dependent), and the same matrices give an exact RTS smoother offline (:mod:`controller.smoother`).
+The model is discretised with the matrix exponential (zero-order hold on T) and Van Loan's method for Q.
+Wheel speed (every step) and ground speed (radar, slower and noisier) update at their own rates; a step in
+which a frame is missing or late is a predict-only step. The filter runs on the wheel-speed and torque
+frames' own time base (both arrive one period late); the radar's further latency ``radar_lag`` is
+modelled in its measurement row, v(t - lag) ~ v - lag (N/M) mu (linear in the state). The creepage xi = (omega R - v)/max(v, v_reg) is
+a function of the state; its variance follows from the gradient (first-order propagation).
+
+**Slope filter** (second, 2-state Kalman filter on the (xi, mu) pairs). Locally mu(xi) ~ mu_c + s (xi - xi_c)
+around a reference creepage xi_c that follows xi with time constant ``slope_tau``; state ``[mu_c, s]``.
+When xi_c moves by d the state transforms with F = [[1, d], [0, 1]] (exact for a line); random-walk process
+noise on mu_c and s plays the role of the forgetting factor of a recursive least squares, but keeps the
+covariance bounded when the excitation stops (RLS with exponential forgetting winds up). The regressor
+is centred on xi_c, so intercept and slope stay well conditioned. The slip controller dithers its creepage
+setpoint so the pairs carry information. The pairs come from the adhesion filter and are therefore
+coloured; the filter's covariance is a guide, not a calibrated confidence.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from filterpy.kalman import KalmanFilter
+from filterpy.kalman import predict as kf_predict
+from filterpy.kalman import update as kf_update
+from scipy.linalg import expm
+
+from .params import EstimatorParams, WheelsetModel
+
+OMEGA, SPEED, MU, MU_DOT = range(4)
+_H_OMEGA = np.array([[1.0, 0.0, 0.0, 0.0]])
+
+
+@dataclass(frozen=True)
+class FilterMatrices:
+    """Discrete model of the adhesion filter: x_{k+1} = F x_k + B T_k + w_k, w ~ N(0, Q).
+
+    F : (4, 4), B : (4,) [per N m], Q : (4, 4), dt [s].
+    """
+
+    F: np.ndarray
+    B: np.ndarray
+    Q: np.ndarray
+    dt: float
+
+
+@dataclass(frozen=True)
+class EstimatorInputs:
+    """What arrived during one controller step; ``None`` for a frame that is missing or late.
+
+    torque : axle-referred motor torque feedback [N m] (``None``: the last value is held by the caller)
+    omega : wheel angular speed [rad/s]
+    speed : ground speed from the radar [m/s]
+    """
+
+    torque: float
+    omega: float | None = None
+    speed: float | None = None
+
+
+def filter_matrices(model: WheelsetModel, est: EstimatorParams) -> FilterMatrices:
+    """Discretise the continuous adhesion model (ZOH on the torque, Van Loan for the process noise)."""
+    j, r, n, m = model.inertia, model.wheel_radius, model.axle_load, model.vehicle_mass
+    a = np.zeros((4, 4))
+    a[OMEGA, MU] = -n * r / j
+    a[SPEED, MU] = n / m
+    a[MU, MU_DOT] = 1.0
+    b = np.zeros(4)
+    b[OMEGA] = 1.0 / j
+    qc = np.diag([(est.sigma_torque / j) ** 2 * est.dt, est.accel_noise, 0.0, est.mu_jerk])
+    dt = est.dt
+    van_loan = np.zeros((8, 8))
+    van_loan[:4, :4] = -a
+    van_loan[:4, 4:] = qc
+    van_loan[4:, 4:] = a.T
+    em = expm(van_loan * dt)
+    f = em[4:, 4:].T
+    q = f @ em[:4, 4:]
+    q = 0.5 * (q + q.T)
+    aug = np.zeros((5, 5))
+    aug[:4, :4] = a
+    aug[:4, 4] = b
+    bd = expm(aug * dt)[:4, 4]
+    return FilterMatrices(F=f, B=bd, Q=q, dt=dt)
+
+
+def initial_state(model: WheelsetModel, est: EstimatorParams, *, omega: float, speed: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Prior (x (4,), P (4, 4)) from the first wheel speed and ground speed, mu = ``est.initial_mu``."""
+    x = np.array([omega, speed, est.initial_mu, 0.0])
+    p = np.diag([est.sigma_omega ** 2, radar_variance(speed, est), 0.3 ** 2, 1.0])
+    return x, p
+
+
+def radar_variance(speed: float, est: EstimatorParams) -> float:
+    """Measurement variance of the ground speed [m^2/s^2]: (sigma_v + sigma_v_rel |v|)^2."""
+    return (est.sigma_v + est.sigma_v_rel * abs(speed)) ** 2
+
+
+def predict(x: np.ndarray, p: np.ndarray, torque: float, mats: FilterMatrices
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Pure predict over one step with the torque ``torque`` [N m] held: returns the prior (x, P)."""
+    return kf_predict(x, p, F=mats.F, Q=mats.Q, u=float(torque), B=mats.B)
+
+
+def update(x: np.ndarray, p: np.ndarray, inputs: EstimatorInputs, model: WheelsetModel, est: EstimatorParams
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """Pure measurement update with whichever of wheel speed / ground speed arrived (none: unchanged)."""
+    if inputs.omega is not None:
+        x, p = kf_update(x, p, np.array([inputs.omega]), est.sigma_omega ** 2, _H_OMEGA)
+    if inputs.speed is not None:
+        x, p = kf_update(x, p, np.array([inputs.speed]), radar_variance(inputs.speed, est), speed_row(model, est))
+    return x, p
+
+
+def speed_row(model: WheelsetModel, est: EstimatorParams) -> np.ndarray:
+    """Measurement row (1, 4) of the ground speed: v(t - lag) ~ v - lag (N/M) mu, the radar's extra latency."""
+    return np.array([[0.0, 1.0, -est.radar_lag * model.axle_load / model.vehicle_mass, 0.0]])
+
+
+def step(x: np.ndarray, p: np.ndarray, inputs: EstimatorInputs, mats: FilterMatrices, model: WheelsetModel,
+         est: EstimatorParams) -> tuple[np.ndarray, np.ndarray]:
+    """One filter step: predict with the torque, then update with the measurements that arrived."""
+    x, p = predict(x, p, inputs.torque, mats)
+    return update(x, p, inputs, model, est)
+
+
+def creepage(x: np.ndarray, p: np.ndarray, model: WheelsetModel) -> tuple[float, float]:
+    """Creepage xi = (omega R - v)/max(|v|, v_reg) [-] of the state and its variance (first order)."""
+    omega, v = float(x[OMEGA]), float(x[SPEED])
+    r = model.wheel_radius
+    if abs(v) > model.v_reg:
+        xi = (omega * r - v) / abs(v)
+        grad = np.array([r / abs(v), -omega * r / (v * abs(v)), 0.0, 0.0])
+    else:
+        xi = (omega * r - v) / model.v_reg
+        grad = np.array([r / model.v_reg, -1.0 / model.v_reg, 0.0, 0.0])
+    return xi, float(grad @ p @ grad)
+
+
+class AdhesionEstimator:
+    """Thin stateful shell over filterpy's ``KalmanFilter`` with the same model as the pure functions.
+
+    Parameters
+    ----------
+    model, est : the controller's wheelset model and the filter's noise parameters
+    omega, speed : first wheel speed [rad/s] and ground speed [m/s], for the prior
+    """
+
+    def __init__(self, model: WheelsetModel, est: EstimatorParams, *, omega: float, speed: float) -> None:
+        self.model, self.est = model, est
+        mats = filter_matrices(model, est)
+        kf = KalmanFilter(dim_x=4, dim_z=1, dim_u=1)
+        kf.F, kf.Q, kf.B = mats.F, mats.Q, mats.B.reshape(4, 1)
+        x, p = initial_state(model, est, omega=omega, speed=speed)
+        kf.x, kf.P = x.reshape(4, 1), p
+        self._kf = kf
+
+    @property
+    def x(self) -> np.ndarray:
+        """State estimate, shape (4,)."""
+        return self._kf.x.reshape(4).copy()
+
+    @property
+    def P(self) -> np.ndarray:  # noqa: N802 (the Kalman habit)
+        """State covariance, shape (4, 4)."""
+        return self._kf.P.copy()
+
+    def step(self, inputs: EstimatorInputs) -> None:
+        """Predict with the torque, update with the measurements that arrived."""
+        kf = self._kf
+        kf.predict(u=np.array([[inputs.torque]]))
+        if inputs.omega is not None:
+            kf.update(np.array([[inputs.omega]]), R=self.est.sigma_omega ** 2, H=_H_OMEGA)
+        if inputs.speed is not None:
+            kf.update(np.array([[inputs.speed]]), R=radar_variance(inputs.speed, self.est),
+                      H=speed_row(self.model, self.est))
+
+    def creepage(self) -> tuple[float, float]:
+        """Creepage estimate [-] and its variance."""
+        return creepage(self.x, self.P, self.model)
+
+
+# --- slope filter --------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SlopeState:
+    """Slope filter state: theta = [mu_c, s] (2,), covariance P (2, 2), reference creepage xi_c [-]."""
+
+    theta: np.ndarray
+    P: np.ndarray
+    xi_c: float
+
+
+def slope_init(xi: float, mu: float, *, slope: float = 0.0, slope_std: float = 50.0) -> SlopeState:
+    """Prior of the slope filter at the creepage ``xi`` and traction coefficient ``mu``."""
+    return SlopeState(theta=np.array([mu, slope]), P=np.diag([0.05 ** 2, slope_std ** 2]), xi_c=xi)
+
+
+def slope_step(state: SlopeState, xi: float, mu: float, mu_var: float, est: EstimatorParams) -> SlopeState:
+    """One step of the slope filter with the pair (``xi``, ``mu``), ``mu_var`` the mu estimate's variance."""
+    dt = est.dt
+    xi_c = state.xi_c + (xi - state.xi_c) * min(dt / est.slope_tau, 1.0)
+    f = np.array([[1.0, xi_c - state.xi_c], [0.0, 1.0]])
+    q = np.diag([est.slope_q_intercept, est.slope_q_slope]) * dt
+    theta, p = kf_predict(state.theta, state.P, F=f, Q=q)
+    h = np.array([[1.0, xi - xi_c]])
+    theta, p = kf_update(theta, p, np.array([mu]), est.slope_r + mu_var, h)
+    return SlopeState(theta=theta, P=p, xi_c=xi_c)

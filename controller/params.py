@@ -1,0 +1,273 @@
+"""Frozen, validated parameters of the slip controller, its estimator and its internal wheelset model.
+
+All parameters are SI. Derived quantities (adhesion torque per unit mu, the normalised creep pole...) are
+computed by functions and properties, never stored. The whole tree round-trips through JSON
+(:func:`save_params` / :func:`load_params`): the tuning job writes its best parameters as such a file.
+
+The controller's model is the *nominal* drive as the controller's designer knows it; it need not equal the
+plant's parameters (the tests run the controller against :mod:`plant.drive` with its own defaults).
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, TypeVar
+
+from plant.errors import ParameterError, check_positive, check_range
+
+
+def _check(obj: object, specs: dict[str, tuple[float | None, float | None, str]]) -> None:
+    for name, (low, high, unit) in specs.items():
+        check_range(name, getattr(obj, name), low, high, unit=unit)
+
+
+@dataclass(frozen=True)
+class WheelsetModel:
+    """The controller's nominal model of one driven axle (axle-referred).
+
+    Parameters
+    ----------
+    wheel_radius : R [m]
+    inertia : J, wheelset plus rotor times gear ratio squared [kg m^2]
+    axle_load : N, normal load of both wheels together [N]
+    vehicle_mass : mass carried per driven axle [kg] (sets dv/dt = mu N / M)
+    torque_lag : first-order lag of the motor torque [s]
+    v_reg : creepage regularisation speed, xi = (omega R - v) / max(|v|, v_reg) [m/s]
+    """
+
+    wheel_radius: float = 0.5
+    inertia: float = 1000.0
+    axle_load: float = 2 * 105e3
+    vehicle_mass: float = 30e3
+    torque_lag: float = 0.010
+    v_reg: float = 0.5
+
+    def __post_init__(self) -> None:
+        _check(self, {"wheel_radius": (0.2, 1.5, "m"), "inertia": (1.0, 1e5, "kg m^2"),
+                      "axle_load": (1e3, 1e6, "N"), "vehicle_mass": (100.0, 1e7, "kg"),
+                      "torque_lag": (0.0, 1.0, "s"), "v_reg": (1e-3, 10.0, "m/s")})
+
+    @property
+    def adhesion_torque_per_mu(self) -> float:
+        """N R: axle torque [N m] transmitted per unit traction coefficient."""
+        return self.axle_load * self.wheel_radius
+
+    def creep_pole(self, speed: float, slope: float) -> float:
+        """a = N R^2 s / (J max(v, v_reg)) [1/s]: pole of the linearised creepage dynamics.
+
+        d(dxi)/dt = R/(J v) dT - a dxi around an operating point of speed ``speed`` [m/s] and creep-curve
+        slope ``slope`` = dmu/dxi [-]; a < 0 (falling slope) is an unstable pole.
+        """
+        v = max(abs(speed), self.v_reg)
+        return self.axle_load * self.wheel_radius ** 2 * slope / (self.inertia * v)
+
+
+@dataclass(frozen=True)
+class EstimatorParams:
+    """Noise model of the adhesion Kalman filter and of the slope filter.
+
+    Parameters
+    ----------
+    dt : filter step = controller step [s]
+    sigma_omega : wheel speed measurement std (noise and quantisation) [rad/s]
+    sigma_v : ground speed measurement std, absolute part [m/s]
+    sigma_v_rel : ground speed measurement std, part proportional to the speed [-]
+    sigma_torque : torque feedback std, enters as process noise on omega [N m]
+    accel_noise : vehicle acceleration noise spectral density (resistance, grade, mass error) [m^2/s^3]
+    mu_jerk : spectral density of d^2mu/dt^2 (how fast adhesion may change) [1/s^3]
+    slope_q_intercept, slope_q_slope : random-walk densities of the slope filter's mu_c [1/s] and s [1/s]
+    slope_r : measurement variance added to the mu estimate's variance in the slope filter [-]
+    slope_tau : time constant of the slope filter's reference creepage [s]
+    initial_mu : prior mean of mu [-]
+    radar_lag : latency of the ground speed beyond that of the wheel speed [s] (plant.sensors: 20 - 5 ms)
+    """
+
+    dt: float = 0.005
+    sigma_omega: float = 0.003
+    sigma_v: float = 0.01
+    sigma_v_rel: float = 0.01
+    sigma_torque: float = 100.0
+    accel_noise: float = 1e-3
+    mu_jerk: float = 20.0
+    slope_q_intercept: float = 1e-3
+    slope_q_slope: float = 2e3
+    slope_r: float = 1e-5
+    slope_tau: float = 1.0
+    initial_mu: float = 0.0
+    radar_lag: float = 0.015
+
+    def __post_init__(self) -> None:
+        _check(self, {"dt": (1e-4, 0.1, "s"), "sigma_omega": (1e-6, 100.0, "rad/s"),
+                      "sigma_v": (1e-6, 10.0, "m/s"), "sigma_v_rel": (0.0, 0.5, ""),
+                      "sigma_torque": (0.0, 1e6, "N m"), "accel_noise": (1e-9, 1e3, ""),
+                      "mu_jerk": (1e-9, 1e6, ""), "slope_q_intercept": (0.0, 1e3, ""),
+                      "slope_q_slope": (0.0, 1e9, ""), "slope_r": (1e-12, 1.0, ""),
+                      "slope_tau": (1e-3, 100.0, "s"), "initial_mu": (-1.0, 1.0, ""),
+                      "radar_lag": (0.0, 1.0, "s")})
+
+
+@dataclass(frozen=True)
+class PIGains:
+    """Normalised creepage-loop PI, scheduled on speed and estimated slope (see :mod:`controller.design`).
+
+    T = (J v / R) (1 + max(a, 0)/omega_b) (kp e + ki int e dt), e = xi_sp - xi, a the creep pole.
+
+    Parameters
+    ----------
+    kp : normalised proportional gain [1/s]
+    ki : normalised integral gain [1/s^2]
+    omega_b : slope-scheduling corner [1/s]
+    """
+
+    kp: float = 22.0
+    ki: float = 60.0
+    omega_b: float = 44.0
+
+    def __post_init__(self) -> None:
+        _check(self, {"kp": (0.0, 1e5, "1/s"), "ki": (0.0, 1e7, "1/s^2"), "omega_b": (1e-3, 1e6, "1/s")})
+
+    def schedule(self, model: WheelsetModel, speed: float, slope: float) -> float:
+        """Scale factor from the normalised gains to torque gains [N m s] at ``speed`` and ``slope``."""
+        v = max(abs(speed), model.v_reg)
+        a = max(model.creep_pole(speed, slope), 0.0)
+        return model.inertia * v / model.wheel_radius * (1.0 + a / self.omega_b)
+
+
+@dataclass(frozen=True)
+class PeakSeekingParams:
+    """Creepage setpoint search toward the adhesion maximum.
+
+    Parameters
+    ----------
+    setpoint_init, setpoint_min, setpoint_max : creepage setpoint start and limits [-]
+    rate : largest setpoint rate [1/s] (creepage per second)
+    gain : setpoint rate per unit elasticity, d xi_sp/dt = gain * (s xi_sp / mu) * xi_sp [1/s]
+    slope_deadband : |s| below which the setpoint holds, in slope-filter standard deviations [-]
+    dither : relative amplitude of the square-wave setpoint dither that excites the slope filter [-]
+    dither_period : period of the dither [s]
+    engage_ratio : the loop leaves Adhesion for PeakSeeking when xi > engage_ratio * setpoint [-]
+    """
+
+    setpoint_init: float = 0.008
+    setpoint_min: float = 0.003
+    setpoint_max: float = 0.06
+    rate: float = 0.01
+    gain: float = 1.0
+    slope_deadband: float = 1.0
+    dither: float = 0.15
+    dither_period: float = 0.4
+    engage_ratio: float = 0.7
+
+    def __post_init__(self) -> None:
+        _check(self, {"setpoint_init": (1e-4, 0.5, ""), "setpoint_min": (1e-4, 0.5, ""),
+                      "setpoint_max": (1e-4, 0.5, ""), "rate": (0.0, 10.0, "1/s"), "gain": (0.0, 100.0, ""),
+                      "slope_deadband": (0.0, 100.0, ""), "dither": (0.0, 0.9, ""),
+                      "dither_period": (1e-3, 100.0, "s"), "engage_ratio": (0.0, 1.0, "")})
+        if not self.setpoint_min <= self.setpoint_init <= self.setpoint_max:
+            raise ParameterError(
+                f"setpoint_init: expected in [setpoint_min, setpoint_max] = [{self.setpoint_min:g}, "
+                f"{self.setpoint_max:g}], got {self.setpoint_init!r}")
+
+
+@dataclass(frozen=True)
+class ProtectionParams:
+    """Macro-slip detection and recovery, sensor timeouts and torque ramps.
+
+    Parameters
+    ----------
+    confidence : mode decisions use xi - confidence * std(xi) [-]
+    macro_slip_ratio : macro-slip when xi > ratio * setpoint [-]
+    macro_slip_margin : ... and xi > setpoint + margin [-] (avoids false trips at small setpoints)
+    falling_slope : macro-slip also when s < -falling_slope * mu/setpoint and dxi/dt > 0 [-]
+    recovery_torque : torque during recovery, as a fraction of the estimated adhesion torque [-]
+    recovery_exit_ratio : recovery ends when xi < ratio * setpoint [-]
+    recovery_backoff : setpoint multiplied by this on each macro-slip [-]
+    wheel_timeout, torque_timeout, radar_timeout : silence that trips SensorTimeout [s]
+    torque_rate : largest rise rate of the torque request [N m/s] (falls are not limited)
+    timeout_ramp : torque fall rate in SensorTimeout [N m/s]
+    """
+
+    confidence: float = 2.0
+    macro_slip_ratio: float = 2.5
+    macro_slip_margin: float = 0.01
+    falling_slope: float = 0.5
+    recovery_torque: float = 0.7
+    recovery_exit_ratio: float = 1.2
+    recovery_backoff: float = 0.8
+    wheel_timeout: float = 0.05
+    torque_timeout: float = 0.05
+    radar_timeout: float = 0.2
+    torque_rate: float = 100e3
+    timeout_ramp: float = 200e3
+
+    def __post_init__(self) -> None:
+        _check(self, {"confidence": (0.0, 10.0, ""), "macro_slip_ratio": (1.0, 100.0, ""), "macro_slip_margin": (0.0, 1.0, ""),
+                      "falling_slope": (0.0, 100.0, ""), "recovery_torque": (0.0, 1.0, ""),
+                      "recovery_exit_ratio": (0.0, 100.0, ""), "recovery_backoff": (0.1, 1.0, ""),
+                      "wheel_timeout": (1e-3, 10.0, "s"), "torque_timeout": (1e-3, 10.0, "s"),
+                      "radar_timeout": (1e-3, 10.0, "s"), "torque_rate": (1.0, 1e9, "N m/s"),
+                      "timeout_ramp": (1.0, 1e9, "N m/s")})
+
+
+@dataclass(frozen=True)
+class SlipControllerParams:
+    """Everything the slip controller needs: model, estimator noise, PI gains, peak seeking, protection."""
+
+    model: WheelsetModel = field(default_factory=WheelsetModel)
+    estimator: EstimatorParams = field(default_factory=EstimatorParams)
+    pi: PIGains = field(default_factory=PIGains)
+    peak: PeakSeekingParams = field(default_factory=PeakSeekingParams)
+    protection: ProtectionParams = field(default_factory=ProtectionParams)
+    max_torque: float = 40e3
+
+    def __post_init__(self) -> None:
+        check_positive("max_torque", self.max_torque, unit="N m")
+
+    @property
+    def dt(self) -> float:
+        """Controller step [s] (the estimator's step)."""
+        return self.estimator.dt
+
+
+T = TypeVar("T")
+
+
+def params_to_dict(params: object) -> dict[str, Any]:
+    """Nested plain dict of a (nested) parameter dataclass, ready for ``json.dump``."""
+    return dataclasses.asdict(params)  # type: ignore[call-overload]
+
+
+def params_from_dict(cls: type[T], data: dict[str, Any]) -> T:
+    """Build ``cls`` from a nested dict; missing keys take defaults, unknown keys raise ParameterError."""
+    if not isinstance(data, dict):
+        raise ParameterError(f"{cls.__name__}: expected a JSON object, got {type(data).__name__}")
+    known = {f.name: f for f in fields(cls)}  # type: ignore[arg-type]
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ParameterError(f"{cls.__name__}: unknown parameter {unknown[0]!r}; expected one of {', '.join(known)}")
+    values: dict[str, Any] = {}
+    for name, value in data.items():
+        ftype = known[name].type
+        sub = _NESTED.get(ftype if isinstance(ftype, str) else getattr(ftype, "__name__", ""))
+        values[name] = params_from_dict(sub, value) if sub is not None else value
+    return cls(**values)
+
+
+_NESTED: dict[str, type] = {c.__name__: c for c in
+                            (WheelsetModel, EstimatorParams, PIGains, PeakSeekingParams, ProtectionParams)}
+
+
+def save_params(params: SlipControllerParams, path: str | Path) -> None:
+    """Write ``params`` as an indented JSON file."""
+    Path(path).write_text(json.dumps(params_to_dict(params), indent=2, sort_keys=True) + "\n")
+
+
+def load_params(path: str | Path) -> SlipControllerParams:
+    """Read a JSON file written by :func:`save_params` (or a partial one: missing keys take defaults)."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except json.JSONDecodeError as err:
+        raise ParameterError(f"{path}: not valid JSON ({err})") from err
+    return params_from_dict(SlipControllerParams, data)

@@ -1,0 +1,245 @@
+"""Peak-seeking slip controller: pure ``step(state, inputs, params) -> (state, outputs)`` and a thin shell.
+
+Per controller step (``params.dt``, 5 ms):
+
+1. The adhesion filter (:mod:`controller.estimator`) predicts with the held torque feedback and updates
+   with the frames that arrived; the slope filter takes the new (creepage, mu) pair.
+2. The mode machine (values match the DBC's ``ControllerState``):
+
+   Mode decisions compare the creepage's lower confidence bound xi - confidence * std(xi) with their
+   thresholds: near standstill the radar's noise makes xi uncertain, and the torque then simply ramps.
+
+   * ``INIT``: no wheel speed or ground speed yet; torque 0.
+   * ``ADHESION``: creepage well below the setpoint; the torque follows the driver's demand (rising at
+     most ``torque_rate``). Leaves for PEAK_SEEKING when xi > engage_ratio * setpoint.
+   * ``PEAK_SEEKING``: the creepage PI (gains from :mod:`controller.design`, scheduled on speed and slope,
+     conditional-integration anti-windup between 0 and the demand) holds the dithered setpoint; the
+     setpoint moves toward the adhesion maximum: up on a positive slope, down on a negative one, at most
+     ``peak.rate`` and within [setpoint_min, setpoint_max], holding while |s| is within the deadband.
+     Back to ADHESION when the demand limits the torque and xi < engage_ratio * setpoint.
+   * ``MACRO_SLIP_RECOVERY``: entered on xi > max(ratio * setpoint, setpoint + margin), or on a steeply
+     falling slope with rising creepage above the setpoint. The torque drops at once to
+     ``recovery_torque`` times the estimated adhesion torque (so the wheel decelerates), the setpoint
+     backs off; when xi < exit_ratio * setpoint the PI resumes from the recovery torque (bumpless).
+   * ``SENSOR_TIMEOUT``: wheel speed, torque feedback or ground speed silent for longer than its timeout;
+     the filter runs predict-only and the torque ramps down at ``timeout_ramp``; once all are fresh again
+     the controller restarts in ADHESION from the current torque.
+
+3. The torque request is clipped to [0, demand]: it never exceeds the driver's demand. The demand is an
+   axle torque [N m] (the controller node converts the DBC's TractionDemand in % with ``max_torque``);
+   traction only (a negative demand is treated as 0).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from enum import IntEnum
+
+import numpy as np
+
+from .estimator import (MU, SPEED, EstimatorInputs, FilterMatrices, SlopeState, creepage, filter_matrices,
+                        initial_state, slope_init, slope_step)
+from .estimator import step as estimator_step
+from .params import SlipControllerParams
+
+
+class Mode(IntEnum):
+    """Controller state, as the DBC's AdhesionEstimate.ControllerState enum."""
+
+    INIT = 0
+    ADHESION = 1
+    PEAK_SEEKING = 2
+    MACRO_SLIP_RECOVERY = 3
+    SENSOR_TIMEOUT = 4
+
+
+@dataclass(frozen=True)
+class ControllerInputs:
+    """Frames received during one step (``None``: missing or late) and the driver's demand.
+
+    wheel_speed [rad/s], motor_torque (axle-referred feedback) [N m], ground_speed [m/s],
+    demand: axle torque the driver asks for [N m] (``None``: the last demand holds).
+    """
+
+    wheel_speed: float | None = None
+    motor_torque: float | None = None
+    ground_speed: float | None = None
+    demand: float | None = None
+
+
+@dataclass(frozen=True)
+class ControllerOutputs:
+    """torque_request [N m]; estimates mu, creepage, slope dmu/dxi [-] with standard deviations;
+    creepage setpoint [-]; mode."""
+
+    torque_request: float
+    mu: float
+    creepage: float
+    slope: float
+    setpoint: float
+    mode: Mode
+    mu_std: float = 0.0
+    creepage_std: float = 0.0
+    slope_std: float = 0.0
+
+
+@dataclass(frozen=True)
+class ControllerState:
+    """Everything the pure step carries from one call to the next."""
+
+    mode: Mode = Mode.INIT
+    time: float = 0.0
+    x: np.ndarray | None = None
+    P: np.ndarray | None = None
+    slope: SlopeState | None = None
+    setpoint: float = 0.0
+    integrator: float = 0.0
+    torque: float = 0.0
+    torque_feedback: float = 0.0
+    demand: float = 0.0
+    creepage: float = 0.0
+    wheel_age: float = 0.0
+    torque_age: float = 0.0
+    radar_age: float = 0.0
+    seen_wheel: bool = False
+    seen_radar: bool = False
+
+
+def initial_controller_state(params: SlipControllerParams) -> ControllerState:
+    """State before the first frame: INIT, setpoint at ``peak.setpoint_init``."""
+    return ControllerState(setpoint=params.peak.setpoint_init)
+
+
+def _ages(state: ControllerState, inputs: ControllerInputs, dt: float) -> dict[str, float | bool]:
+    return {"wheel_age": 0.0 if inputs.wheel_speed is not None else state.wheel_age + dt,
+            "torque_age": 0.0 if inputs.motor_torque is not None else state.torque_age + dt,
+            "radar_age": 0.0 if inputs.ground_speed is not None else state.radar_age + dt,
+            "seen_wheel": state.seen_wheel or inputs.wheel_speed is not None,
+            "seen_radar": state.seen_radar or inputs.ground_speed is not None}
+
+
+def _outputs(state: ControllerState, params: SlipControllerParams) -> ControllerOutputs:
+    if state.x is None:
+        return ControllerOutputs(torque_request=state.torque, mu=0.0, creepage=0.0, slope=0.0,
+                                 setpoint=state.setpoint, mode=state.mode)
+    xi, xi_var = creepage(state.x, state.P, params.model)
+    th, tp = state.slope.theta, state.slope.P
+    return ControllerOutputs(torque_request=state.torque, mu=float(state.x[MU]), creepage=xi,
+                             slope=float(th[1]), setpoint=state.setpoint, mode=state.mode,
+                             mu_std=float(np.sqrt(state.P[MU, MU])), creepage_std=float(np.sqrt(xi_var)),
+                             slope_std=float(np.sqrt(tp[1, 1])))
+
+
+def _dither(time: float, params: SlipControllerParams) -> float:
+    half = 0.5 * params.peak.dither_period
+    return params.peak.dither if int(np.floor(time / half)) % 2 == 0 else -params.peak.dither
+
+
+def _pi(state: ControllerState, xi: float, speed: float, slope: float, demand: float,
+        params: SlipControllerParams) -> tuple[float, float]:
+    """Scheduled PI with conditional integration; returns (torque, integrator) in N m."""
+    dt = params.dt
+    k = params.pi.schedule(params.model, speed, slope)
+    error = state.setpoint * (1.0 + _dither(state.time, params)) - xi
+    prop = k * params.pi.kp * error
+    integ = state.integrator + k * params.pi.ki * error * dt
+    raw = prop + integ
+    if raw > demand:
+        integ = min(state.integrator, demand - prop) if error > 0 else integ
+    elif raw < 0.0:
+        integ = max(state.integrator, -prop) if error < 0 else integ
+    return float(np.clip(prop + integ, 0.0, demand)), float(integ)
+
+
+def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, params: SlipControllerParams) -> float:
+    """Setpoint rate [1/s] from the slope estimate: toward the maximum, bounded, held in the deadband."""
+    pk = params.peak
+    if abs(slope) <= pk.slope_deadband * slope_std:
+        return 0.0
+    elasticity = slope * setpoint / max(abs(mu), 0.05)
+    return float(np.clip(pk.gain * elasticity * setpoint, -pk.rate, pk.rate))
+
+
+def step(state: ControllerState, inputs: ControllerInputs, params: SlipControllerParams,
+         mats: FilterMatrices | None = None) -> tuple[ControllerState, ControllerOutputs]:
+    """Advance the controller by one step of ``params.dt``.
+
+    ``mats`` are the adhesion filter's matrices (:func:`controller.estimator.filter_matrices`), computed here
+    when not given; pass them to save the matrix exponentials on every call.
+    """
+    dt, model, prot, pk = params.dt, params.model, params.protection, params.peak
+    mats = mats or filter_matrices(model, params.estimator)
+    demand = max(0.0, min(float(inputs.demand) if inputs.demand is not None else state.demand, params.max_torque))
+    feedback = float(inputs.motor_torque) if inputs.motor_torque is not None else state.torque_feedback
+    state = replace(state, demand=demand, torque_feedback=feedback, **_ages(state, inputs, dt))
+
+    if state.x is None:                                   # INIT: wait for wheel speed and ground speed
+        if not (state.seen_wheel and state.seen_radar and inputs.wheel_speed is not None
+                and inputs.ground_speed is not None):
+            state = replace(state, time=state.time + dt, torque=0.0)
+            return state, _outputs(state, params)
+        x, p = initial_state(model, params.estimator, omega=inputs.wheel_speed, speed=inputs.ground_speed)
+        xi0, _ = creepage(x, p, model)
+        state = replace(state, x=x, P=p, slope=slope_init(xi0, float(x[MU])), mode=Mode.ADHESION)
+    else:
+        x, p = estimator_step(state.x, state.P, EstimatorInputs(torque=feedback, omega=inputs.wheel_speed,
+                                                                speed=inputs.ground_speed), mats, model,
+                                                                params.estimator)
+        state = replace(state, x=x, P=p)
+
+    xi, xi_var = creepage(state.x, state.P, model)
+    xi_low = xi - prot.confidence * float(np.sqrt(xi_var))      # mode decisions on a lower confidence bound
+    mu, mu_var, speed = float(state.x[MU]), float(state.P[MU, MU]), float(state.x[SPEED])
+    slope_state = slope_step(state.slope, xi, mu, mu_var, params.estimator)
+    s_hat, s_std = float(slope_state.theta[1]), float(np.sqrt(slope_state.P[1, 1]))
+    rising = xi > state.creepage
+    state = replace(state, slope=slope_state)
+
+    timed_out = (state.wheel_age > prot.wheel_timeout or state.torque_age > prot.torque_timeout
+                 or state.radar_age > prot.radar_timeout)
+    mode, sp, torque, integ = state.mode, state.setpoint, state.torque, state.integrator
+    adhesion_torque = max(mu, 0.0) * model.adhesion_torque_per_mu
+    macro = xi_low > max(prot.macro_slip_ratio * sp, sp + prot.macro_slip_margin) or (
+        rising and xi > sp and s_hat < -prot.falling_slope * max(mu, 0.05) / sp and s_hat < -s_std)
+
+    if timed_out:
+        mode = Mode.SENSOR_TIMEOUT
+        torque = max(0.0, torque - prot.timeout_ramp * dt)
+    elif mode == Mode.SENSOR_TIMEOUT:
+        mode = Mode.ADHESION
+    elif macro and mode in (Mode.ADHESION, Mode.PEAK_SEEKING):
+        mode = Mode.MACRO_SLIP_RECOVERY
+        sp = max(pk.setpoint_min, sp * prot.recovery_backoff)
+    if mode == Mode.MACRO_SLIP_RECOVERY:
+        torque = prot.recovery_torque * adhesion_torque
+        if xi < prot.recovery_exit_ratio * sp:
+            mode = Mode.PEAK_SEEKING
+            k = params.pi.schedule(model, speed, s_hat)
+            integ = torque - k * params.pi.kp * (sp - xi)
+    elif mode == Mode.ADHESION:
+        torque = min(demand, torque + prot.torque_rate * dt)
+        if xi_low > pk.engage_ratio * sp:
+            mode = Mode.PEAK_SEEKING
+            k = params.pi.schedule(model, speed, s_hat)
+            integ = torque - k * params.pi.kp * (sp - xi)
+    if mode == Mode.PEAK_SEEKING:
+        torque, integ = _pi(replace(state, setpoint=sp, integrator=integ), xi, speed, s_hat, demand, params)
+        sp = float(np.clip(sp + _peak_rate(mu, s_hat, s_std, sp, params) * dt, pk.setpoint_min, pk.setpoint_max))
+        if torque >= demand and xi < pk.engage_ratio * sp:
+            mode = Mode.ADHESION
+    torque = float(np.clip(min(torque, state.torque + prot.torque_rate * dt), 0.0, demand))
+    state = replace(state, mode=mode, setpoint=sp, torque=torque, integrator=integ, creepage=xi,
+                    time=state.time + dt)
+    return state, _outputs(state, params)
+
+
+class SlipController:
+    """Stateful shell: holds the state and the filter matrices, calls :func:`step`."""
+
+    def __init__(self, params: SlipControllerParams | None = None) -> None:
+        self.params = params or SlipControllerParams()
+        self._mats = filter_matrices(self.params.model, self.params.estimator)
+        self.state = initial_controller_state(self.params)
+
+    def step(self, inputs: ControllerInputs) -> ControllerOutputs:
+        self.state, out = step(self.state, inputs, self.params, self._mats)
+        return out
