@@ -272,6 +272,12 @@ def solve_line_contact(load_per_width: float, half_width: float, creepage: float
     bulk = float(check_range("theta_bulk", theta_bulk, 0.0, unit="K"))
     factor = float(check_positive("compliance_factor", compliance_factor))
     n = int(check_range("n_cells", n_cells, 8, 4000))
+    return solve_checked(n_prime, a, xi, v0, friction, bulk, material, factor, n, float(tol), int(max_iter))
+
+
+def solve_checked(n_prime: float, a: float, xi: float, v0: float, friction: FrictionModel, bulk: float,
+                  material: Steel, factor: float, n: int, tol: float, max_iter: int) -> LineLocalSolution:
+    """:func:`solve_line_contact` on arguments already validated (plain floats), for callers that loop."""
     grid = _grid(n)
     p0 = 2.0 * n_prime / (np.pi * a)
     sign, xi_abs = (1.0 if xi >= 0.0 else -1.0), abs(xi)

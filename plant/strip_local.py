@@ -22,7 +22,7 @@ import numpy as np
 from .errors import check_positive, check_range
 from .friction import FrictionModel
 from .kalker import kalker_coefficients
-from .line_local import LineLocalSolution, solve_line_contact
+from .line_local import LineLocalSolution, solve_checked
 from .materials import STEEL, Steel
 
 DEFAULT_STRIPS = 16
@@ -125,10 +125,13 @@ def solve_strips(normal_load: float, a: float, b: float, creepage: float, *, spe
     c11 = float(kalker_coefficients(a / b, material.poisson).c11)
     strip_slope = 2.0 * np.sum(np.pi * half_widths / (2.0 * (1.0 - material.poisson))) * dt * b
     factor = strip_slope / (k * a * b * c11)
-    strips = tuple(
-        solve_line_contact(load, hw, creepage, speed=speed, friction=friction, theta_bulk=theta_bulk,
-                           material=material, compliance_factor=factor, n_cells=n_cells)
-        for load, hw in zip(loads, half_widths))
+    xi = float(check_range("creepage", creepage, -1.0, 1.0))
+    v0 = float(check_positive("speed", speed, "m/s"))
+    bulk = float(check_range("theta_bulk", theta_bulk, 0.0, unit="K"))
+    cells = int(check_range("n_cells", n_cells, 8, 4000))
+    strips = tuple(solve_checked(float(load), float(hw), xi, v0, friction, bulk, material, float(factor), cells,
+                                 0.01, 200)
+                   for load, hw in zip(loads, half_widths))
     width = dt * b
     force = 2.0 * width * sum(s.force for s in strips)
     return StripLocalSolution(y=t * b, width=width, strips=strips, force=force, normal_load=n_load,
