@@ -116,8 +116,14 @@ class Codec:
         A database that passed :func:`bench.dbc.check_database` (use :meth:`from_dbc` to load and check one).
     """
 
+    #: entries of the CRC memo before it is emptied (bounds memory; a memo only, results never depend on it)
+    CRC_MEMO_SIZE = 4096
+
     def __init__(self, database: Database) -> None:
         self._database = database
+        # (data_id, bytes 1..n-1) -> CRC: the same bytes are encoded by one node and checked by every receiver,
+        # so a codec shared by the nodes of a process computes each CRC once (cantools' CRC is bitwise Python)
+        self._crc_memo: dict[tuple[int, bytes], int] = {}
         self._by_name = {m.name: _Spec(m, e2e_data_id(m)) for m in database.messages}
         self._by_id = {s.message.frame_id: s for s in self._by_name.values() if not s.message.is_extended_frame}
 
@@ -176,7 +182,9 @@ class Codec:
             payload = spec.message.encode(data, scaling=True, padding=False, strict=True)
         except Exception as err:  # cantools' EncodeError, and ValueError/TypeError for NaN or non-numbers
             raise ParameterError(f"{name}: cannot encode: {' '.join(str(err).split())}") from err
-        return protect(payload, spec.data_id)
+        out = bytearray(payload)
+        out[0] = self._crc(out, spec.data_id)
+        return bytes(out)
 
     def message(self, name: str, signals: Mapping[str, SignalValue | str], *, counter: int,
                 timestamp: float = 0.0, channel: str | int | None = None) -> can.Message:
@@ -218,7 +226,16 @@ class Codec:
         crc = int(values.pop("CRC"))
         counter = int(values.pop("Counter"))
         return DecodedFrame(name=message.name, frame_id=frame_id, signals=values, counter=counter, crc=crc,
-                            crc_ok=crc_matches(data, spec.data_id), timestamp=float(timestamp))
+                            crc_ok=crc == self._crc(data, spec.data_id), timestamp=float(timestamp))
+
+    def _crc(self, payload: bytes | bytearray, data_id: int) -> int:
+        key = (data_id, bytes(payload[1:]))
+        crc = self._crc_memo.get(key)
+        if crc is None:
+            if len(self._crc_memo) >= self.CRC_MEMO_SIZE:
+                self._crc_memo.clear()
+            crc = self._crc_memo[key] = compute_profile2_crc(payload, data_id)
+        return crc
 
     def _spec(self, name: str) -> _Spec:
         try:
