@@ -160,7 +160,8 @@ class Recording:
                 message = frame_from_payload(rec.values, rec.log_time_ns)
             except (KeyError, TypeError, ValueError) as err:
                 raise self._fail(err) from err
-            yield RecordedFrame(message, rec.log_time_ns, rec.values.get("sender"), rec.values.get("name"))
+            yield RecordedFrame(message, rec.log_time_ns, rec.values.get("sender") or None,
+                                rec.values.get("name") or None)
 
     # -- file-level records ----------------------------------------------------------------------------------
     def topics(self) -> dict[str, int]:

@@ -69,9 +69,11 @@ def raw_frame_schema() -> dict[str, Any]:
             "data": {"type": "array", "items": {"type": "integer", "minimum": 0, "maximum": 255},
                      "maxItems": 64, "description": "payload bytes"},
             "data_hex": {"type": "string", "description": "payload as hex, for reading"},
-            "channel": {"type": ["string", "integer", "null"], "description": "bus channel"},
-            "sender": {"type": ["string", "null"], "description": "sending node, when known"},
-            "name": {"type": ["string", "null"], "description": "DBC message name, when the ID is known"},
+            "channel": {"type": "string", "description": "bus channel ('' when none)"},
+            "channel_type": {"type": "string", "enum": ["string", "integer", "null"],
+                             "description": "JSON type of the original channel value, for a lossless read-back"},
+            "sender": {"type": "string", "description": "sending node ('' when unknown)"},
+            "name": {"type": "string", "description": "DBC message name ('' when the ID is unknown)"},
         },
         "required": ["arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame", "is_fd",
                      "bitrate_switch", "dlc", "data"],
@@ -82,8 +84,12 @@ def raw_frame_payload(msg: can.Message, *, sender: str | None, name: str | None)
     """The ``/can/raw`` JSON object of ``msg`` (everything but the timestamp, which is the log time)."""
     data = bytes(msg.data)
     channel = msg.channel
-    if channel is not None and not isinstance(channel, (str, int)):
-        channel = str(channel)
+    if channel is None:
+        channel_type = "null"
+    elif isinstance(channel, int) and not isinstance(channel, bool):
+        channel_type = "integer"
+    else:
+        channel_type = "string"
     return {
         "arbitration_id": int(msg.arbitration_id),
         "is_extended_id": bool(msg.is_extended_id),
@@ -96,9 +102,10 @@ def raw_frame_payload(msg: can.Message, *, sender: str | None, name: str | None)
         "dlc": int(msg.dlc),
         "data": list(data),
         "data_hex": data.hex(),
-        "channel": channel,
-        "sender": sender,
-        "name": name,
+        "channel": "" if channel is None else str(channel),
+        "channel_type": channel_type,
+        "sender": sender or "",
+        "name": name or "",
     }
 
 
@@ -116,9 +123,16 @@ def frame_from_payload(payload: Mapping[str, Any], log_time_ns: int) -> can.Mess
         is_rx=payload.get("is_rx", True),
         dlc=payload["dlc"],
         data=bytes(payload["data"]),
-        channel=payload.get("channel"),
+        channel=_channel(payload),
         check=True,
     )
+
+
+def _channel(payload: Mapping[str, Any]) -> str | int | None:
+    kind = payload.get("channel_type", "string")
+    if kind == "null":
+        return None
+    return int(payload["channel"]) if kind == "integer" else str(payload["channel"])
 
 
 def _signal_description(signal: Signal) -> str:
@@ -136,7 +150,7 @@ def _signal_description(signal: Signal) -> str:
 
 
 def _signal_property(signal: Signal) -> dict[str, Any]:
-    prop: dict[str, Any] = {"type": ["number", "null"], "description": _signal_description(signal)}
+    prop: dict[str, Any] = {"type": "number", "description": _signal_description(signal)}
     if signal.minimum is not None:
         prop["minimum"] = signal.minimum
     if signal.maximum is not None:
@@ -156,7 +170,7 @@ def _signals_schema(title: str, description: str, signals: Iterable[Signal], *,
         "description": description,
         "type": "object",
         "properties": {s.name: _signal_property(s) for s in signals},
-        "additionalProperties": {"type": ["number", "null"]} if additional else False,
+        "additionalProperties": {"type": "number"} if additional else False,
     }
     enums = [s for s in signals if s.choices]
     if enums:
@@ -185,19 +199,25 @@ def truth_schema(messages: Iterable[DbcMessage]) -> dict[str, Any]:
                            signals, additional=True)
 
 
-def _number(value: Any) -> float | int | None:
-    if type(value) is int:
-        return value
-    number = value if isinstance(value, (int, float)) else float(value)
-    return number if math.isfinite(number) else None
+def _numbers(values: Mapping[str, Any]) -> dict[str, float | int]:
+    """The finite numbers of ``values`` (JSON has no NaN or infinity: those are left out)."""
+    out: dict[str, float | int] = {}
+    for name, value in values.items():
+        if type(value) is int:
+            out[name] = value
+            continue
+        number = value if isinstance(value, (int, float)) else float(value)
+        if math.isfinite(number):
+            out[name] = number
+    return out
 
 
 def decoded_payload(message: DbcMessage, signals: Mapping[str, Any]) -> dict[str, Any]:
     """JSON object of a decoded frame from cantools' ``decode(..., decode_choices=False)`` output.
 
-    Non-finite floats become ``null``; enum signals also get their choice name under ``labels``.
+    Non-finite floats are left out; enum signals also get their choice name under ``labels``.
     """
-    payload: dict[str, Any] = {name: _number(value) for name, value in signals.items()}
+    payload: dict[str, Any] = _numbers(signals)
     labels = {}
     for signal in message.signals:
         if signal.choices and signal.name in signals:
@@ -210,11 +230,11 @@ def decoded_payload(message: DbcMessage, signals: Mapping[str, Any]) -> dict[str
 
 
 def truth_payload(values: Mapping[str, Any]) -> dict[str, Any]:
-    """JSON object of a ``/plant/truth`` record: numbers only (non-finite become ``null``)."""
-    out: dict[str, Any] = {}
+    """JSON object of a ``/plant/truth`` record: numbers only (non-finite ones are left out)."""
     for name, value in values.items():
-        try:
-            out[str(name)] = _number(value)
-        except (TypeError, ValueError) as err:
-            raise RecordingError(f"plant truth {name!r}: expected a number, got {value!r}") from err
-    return out
+        if not isinstance(name, str) or isinstance(value, str):
+            raise RecordingError(f"plant truth {name!r}: expected a name and a number, got {value!r}")
+    try:
+        return _numbers(values)
+    except (TypeError, ValueError) as err:
+        raise RecordingError(f"plant truth: expected numbers, got {dict(values)!r}") from err

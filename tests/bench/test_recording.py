@@ -16,6 +16,7 @@ from bench.recording import (RAW_TOPIC, TRUTH_TOPIC, FlushPolicy, McapRecorder, 
 from plant.errors import BenchError, ParameterError
 
 from recording_traffic import SMALL_DBC, load_small_dbc, mixed_traffic, periodic_traffic
+from test_recording_schemas import foxglove_problems
 
 METADATA = {
     "run": {"scenario": "low-adhesion-patch", "seed": 7, "created": "2024-01-01T00:00:00Z"},
@@ -116,6 +117,7 @@ def test_schemas_are_valid_json_schema_and_match_payloads(tmp_path, db, traffic)
     for topic in recording.topics():
         schema = recording.schema(topic)
         jsonschema.Draft202012Validator.check_schema(schema)
+        assert foxglove_problems(schema) == [], topic
         validator = jsonschema.Draft202012Validator(schema)
         for rec_msg in recording.messages(topic):
             validator.validate(rec_msg.values)
@@ -189,7 +191,7 @@ def test_plant_truth_channel(tmp_path, db):
     expected = [{k: v for k, v in ids[f.arbitration_id].decode(bytes(f.data), decode_choices=False).items()
                  if k not in ("CRC", "Counter")} for f in frames if f.arbitration_id in ids]
     assert [m.values for m in from_frames] == expected
-    assert truth[-1].values == {"TrueMu": 0.31234567891, "ContactTemperature": None}
+    assert truth[-1].values == {"TrueMu": 0.31234567891}  # JSON has no NaN: left out
     assert rec.stats.truth == len(expected) + 1
 
     no_mirror = tmp_path / "no_mirror.mcap"

@@ -15,6 +15,34 @@ from plant.errors import ParameterError
 
 RAW_VALIDATOR = jsonschema.Draft202012Validator(raw_frame_schema())
 
+#: what Foxglove's JSON-schema parser (packages/mcap-support/src/parseJsonSchema.ts) accepts as a field type
+FOXGLOVE_FIELD_TYPES = {"boolean", "string", "number", "integer", "object", "array"}
+FOXGLOVE_ITEM_TYPES = {"boolean", "string", "number", "integer", "object"}
+
+
+def foxglove_problems(schema: dict, path: str = "") -> list[str]:
+    """Why Foxglove would refuse ``schema``: it needs an object with ``properties`` whose every field has one
+    type name (no type lists, no null), nested objects with ``properties``, arrays with typed ``items``."""
+    if schema.get("type") != "object" or not isinstance(schema.get("properties"), dict):
+        return [f"{path or 'root'}: not an object with properties"]
+    problems = []
+    for name, field in schema["properties"].items():
+        where = f"{path}.{name}" if path else name
+        kind = field.get("type")
+        if not isinstance(kind, str) or kind not in FOXGLOVE_FIELD_TYPES:
+            problems.append(f"{where}: unsupported type {kind!r}")
+        elif kind == "object":
+            problems += foxglove_problems(field, where)
+        elif kind == "array" and field.get("items", {}).get("type") not in FOXGLOVE_ITEM_TYPES:
+            problems.append(f"{where}: array items of unsupported type")
+    return problems
+
+
+def test_foxglove_problems_sees_what_foxglove_refuses():
+    assert foxglove_problems({"type": "object", "properties": {"x": {"type": ["number", "null"]}}})
+    assert foxglove_problems({"type": "object", "properties": {"o": {"type": "object"}}})
+    assert foxglove_problems(raw_frame_schema()) == []
+
 
 @st.composite
 def can_messages(draw) -> can.Message:
@@ -45,7 +73,7 @@ def test_raw_payload_round_trips_every_frame_field(msg, sender):
     assert back.equals(msg, timestamp_delta=1e-9, check_channel=True, check_direction=True)
     assert bytes(back.data) == bytes(msg.data) and back.dlc == msg.dlc
     assert back.error_state_indicator == msg.error_state_indicator
-    assert encoded["sender"] == sender
+    assert encoded["sender"] == (sender or "")
 
 
 @given(ns=st.integers(0, 2**53))
@@ -79,6 +107,6 @@ def test_metadata_record_refuses_what_json_cannot_hold():
 
 
 def test_truth_payload_keeps_numbers_and_refuses_text():
-    assert truth_payload({"a": 1, "b": 0.5, "c": float("inf")}) == {"a": 1, "b": 0.5, "c": None}
+    assert truth_payload({"a": 1, "b": 0.5, "c": float("inf"), "d": float("nan")}) == {"a": 1, "b": 0.5}
     with pytest.raises(RecordingError, match="'b'"):
         truth_payload({"b": "high"})
