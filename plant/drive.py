@@ -48,9 +48,9 @@ from .laws import CreepForces, CreepLaw, get_law
 from .materials import STEEL, Steel
 
 try:  # plant/heating.py (the wheel bulk temperature model) is written by another engineer
-    from . import heating as _heating
+    from .heating import DEFAULT_HEATING, TreadHeatingParams, tread_temperature_step
 except ImportError:  # TODO(heating): drop this fallback once plant/heating.py is committed
-    _heating = None
+    DEFAULT_HEATING = TreadHeatingParams = tread_temperature_step = None  # type: ignore[assignment,misc]
 
 GRAVITY = 9.81
 """Standard gravity [m/s²]."""
@@ -129,8 +129,8 @@ class DriveParams:
         Default: ``dmu = −0.18`` over ``dtheta = 400 K`` from ``theta_ref = 0`` (CONTACT's examples).
     reference_friction : the friction level at which ``law_params``' ``dmu`` holds; ``dmu`` scales by
         friction / reference_friction [-], default 0.30
-    heating : wheel bulk temperature model parameters (:mod:`plant.heating`); None: that module's defaults.
-        TODO(heating): while plant/heating.py is missing the bulk temperature stays constant.
+    heating : tread heating model parameters (:class:`plant.heating.TreadHeatingParams`, default its
+        defaults: τ of minutes); each wheel's tread receives its contact's power. None: no heating.
     v_reg : creepage regularisation speed [m/s], default 0.5: ξ = (ωR − v)/max(|v|, v_reg), and the law
         sees the rolling speed max(|v|, v_reg)
     v_static : speed below which the constant running resistance fades in linearly [m/s], default 0.05
@@ -152,7 +152,7 @@ class DriveParams:
     law: str = "she-thermal"
     law_params: tuple[tuple[str, float], ...] = field(default_factory=_default_law_params)
     reference_friction: float = 0.30
-    heating: object | None = None
+    heating: "TreadHeatingParams | None" = DEFAULT_HEATING
     v_reg: float = 0.5
     v_static: float = 0.05
     material: Steel = STEEL
@@ -319,19 +319,25 @@ def _as_params(params: DriveParams | Mapping[str, object]) -> DriveParams:
         raise ParameterError(f"drive params: expected DriveParams or a mapping of its fields, got {params!r}") from err
 
 
-def _heating_step(theta_bulk: float, power: float, speed: float, dt: float, p: DriveParams) -> float:
-    """θ_b after ``dt`` of the bulk temperature model (plant.heating) driven by ``power`` [W]."""
-    if _heating is None:  # TODO(heating): constant bulk temperature until plant/heating.py lands
+def bulk_temperature_step(theta_bulk: float, power: float, speed: float, contact_temperature: float | None,
+                          dt: float, params: DriveParams) -> float:
+    """θ_b [K] after ``dt`` [s] of :func:`plant.heating.tread_temperature_step` with the axle's frictional
+    ``power`` [W] (half per wheel) held; ``contact_temperature`` (thermal laws: Θ = θ_b + Θ_mean [K]) caps the
+    heating so that Θ ≤ 2 Θ_mean (PHYSICS §6); None for isothermal laws (no cap)."""
+    if params.heating is None or tread_temperature_step is None:
         return float(theta_bulk)
-    return float(_heating.step(theta_bulk, power, speed, dt, p.heating))
+    flash = None if contact_temperature is None else max(contact_temperature - theta_bulk, 0.0)
+    return float(tread_temperature_step(max(theta_bulk, 0.0), 0.5 * abs(power), speed, dt, params.heating,
+                                        flash_rise=flash))
 
 
 _RATE_DT = 1e-3  # [s]; the bulk time constant is minutes, so a 1 ms step gives the rate to ~1e-5
 
 
-def _heating_rate(theta_bulk: float, power: float, speed: float, p: DriveParams) -> float:
+def _heating_rate(theta_bulk: float, out: DriveOutputs, speed: float, p: DriveParams) -> float:
     """dθ_b/dt [K/s] from the heating model's step over a short interval."""
-    return (_heating_step(theta_bulk, power, speed, _RATE_DT, p) - theta_bulk) / _RATE_DT
+    temp = out.contact_temperature if p.creep_law.thermal else None
+    return (bulk_temperature_step(theta_bulk, out.frictional_power, speed, temp, _RATE_DT, p) - theta_bulk) / _RATE_DT
 
 
 def drive_rhs(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.ndarray:
@@ -358,7 +364,7 @@ def drive_rhs(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.
         (2.0 * force - resistance - p.mass * GRAVITY * float(u[3]) * 1e-3) / p.mass,
         (state.torque - 2.0 * force * p.wheel_radius) / p.inertia,
         (target - state.torque) / p.torque_lag,
-        _heating_rate(state.theta_bulk, out.frictional_power, state.speed, p),
+        _heating_rate(state.theta_bulk, out, state.speed, p),
         state.speed,
     ])
 
@@ -411,7 +417,8 @@ def _evaluate(state: DriveState, u, p: DriveParams, curve=None
     return out, (f0, slope, dxi_dv, dxi_dw)
 
 
-def step(state, u, dt: float, params: DriveParams, *, curve=None) -> tuple[DriveState, DriveOutputs]:
+def step(state, u, dt: float, params: DriveParams, *, curve=None, heat: bool = True
+         ) -> tuple[DriveState, DriveOutputs]:
     """Advance the drive by ``dt`` [s]: a linearly implicit step, stable at any creep stiffness.
 
     * torque: the exact solution of the first-order lag over the step (the request is held);
@@ -430,6 +437,7 @@ def step(state, u, dt: float, params: DriveParams, *, curve=None) -> tuple[Drive
     params : DriveParams
     curve : optional :class:`plant.peak.CreepCurve` that covers the operating point (its ``covers``): law
         values are then interpolated from it instead of calling the law (what :class:`Drive` does)
+    heat : advance the bulk temperature (False: the caller does it less often, as :class:`Drive` does)
 
     Returns
     -------
@@ -462,7 +470,10 @@ def step(state, u, dt: float, params: DriveParams, *, curve=None) -> tuple[Drive
     dv = dt * (f_v * m22 - m12 * f_w) / det
     dw = dt * (m11 * f_w - m21 * f_v) / det
     v_new = s.speed + dv
-    theta_new = _heating_step(s.theta_bulk, out.frictional_power, s.speed, dt, p)
+    theta_new = s.theta_bulk
+    if heat:
+        temp = out.contact_temperature if p.creep_law.thermal else None
+        theta_new = bulk_temperature_step(s.theta_bulk, out.frictional_power, s.speed, temp, dt, p)
     new = DriveState(v_new, s.omega + dw, torque_new, theta_new, s.position + 0.5 * (s.speed + v_new) * dt)
     return new, out
 
@@ -480,10 +491,12 @@ class Drive:
     state : initial state (default: at rest, cold)
     rail : initial rail condition
     theta_tol : bulk temperature change that triggers a new table [K]
+    heating_interval : the bulk temperature (τ of minutes) is advanced with the mean power of this
+        interval [s] instead of every step
     """
 
     def __init__(self, params: DriveParams, state: DriveState = DriveState(), rail: RailState = DRY_RAIL, *,
-                 theta_tol: float = 0.1) -> None:
+                 theta_tol: float = 0.1, heating_interval: float = 0.1) -> None:
         self.params = params
         self.state = DriveState(*(float(c) for c in state))
         self.rail = rail
@@ -491,13 +504,15 @@ class Drive:
         self.outputs: DriveOutputs | None = None
         self._curve = None
         self.curve_builds = 0
+        self.heating_interval = float(heating_interval)
+        self._energy = self._heat_time = 0.0
 
     def curve(self):
         """The creep curve table at the current operating point (rebuilt if it no longer covers it)."""
-        from .peak import creep_curve  # plant.peak builds on this module
         v0 = max(abs(self.state.speed), self.params.v_reg)
         c = self._curve
         if c is None or not c.covers(v0, self.state.theta_bulk, self.rail, theta_tol=self.theta_tol):
+            from .peak import creep_curve  # plant.peak builds on this module
             c = self._curve = creep_curve(self.params, self.rail, self.state.theta_bulk, v0)
             self.curve_builds += 1
         return c
@@ -506,8 +521,17 @@ class Drive:
         """Advance by ``dt`` [s] under ``torque_request`` [N m]; returns the outputs at the entering state."""
         rail = self.rail
         u = (float(torque_request), rail.friction, rail.roughness, rail.grade)
-        self.state, self.outputs = step(self.state, u, dt, self.params, curve=self.curve())
-        return self.outputs
+        state, out = step(self.state, u, dt, self.params, curve=self.curve(), heat=False)
+        self._energy += out.frictional_power * dt
+        self._heat_time += dt
+        if self._heat_time >= self.heating_interval - 1e-12:
+            temp = out.contact_temperature if self.params.creep_law.thermal else None
+            theta = bulk_temperature_step(state.theta_bulk, self._energy / self._heat_time, state.speed, temp,
+                                          self._heat_time, self.params)
+            state = state._replace(theta_bulk=theta)
+            self._energy = self._heat_time = 0.0
+        self.state, self.outputs = state, out
+        return out
 
     def peak(self) -> tuple[float, float]:
         """(peak F/N [-], creepage at the peak [-]) at the current operating point, from the cached table."""
