@@ -91,6 +91,8 @@ class LockstepBench:
         self.nodes = list(nodes)
         self.bus_model = bus_model or BusModel()
         self.channel = channel or f"lockstep-{next(_CHANNELS)}"
+        #: channel name received frames carry (and recordings show)
+        self.label = channel or "lockstep"
         self.clock = SimClock()
         self._on_delivery = on_delivery
         self._buses: dict[str, can.BusABC] = {}
@@ -124,6 +126,7 @@ class LockstepBench:
                 continue
             received = self._buses[node.name].recv(timeout=0)
             if received is not None:
+                received.channel = self.label  # not the private virtual channel name: recordings stay identical
                 node.handle(received)
         lat = tx.end_ns - tx.queued_ns
         ident = frame.arbitration_id

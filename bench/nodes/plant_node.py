@@ -15,9 +15,9 @@ from typing import Mapping
 
 import numpy as np
 
-from plant import drive
-from plant.drive import DriveParams, DriveState, RailState
+from plant.drive import DRY_RAIL, Drive, DriveParams, RailState
 from plant.peak import creep_peak
+from plant.sensors import GROUND_SPEED, MOTOR_TORQUE, WHEEL_SPEED, Sensor, SensorParams
 
 from ..clock import to_ns
 from ..codec import Codec
@@ -46,23 +46,29 @@ class PlantNode(Node):
         Integration step [s].
     command_timeout : float
         Torque request falls to zero after this long without a valid ``TractionCommand`` [s].
+    sensors : mapping of message name to SensorParams
+        Overrides of the sensor models (plant.sensors defaults: encoder, torque feedback, radar); each sensor
+        draws from its own Generator spawned from ``seed``.
     """
 
-    def __init__(self, params: DriveParams, *, codec: Codec, seed: int = 0, rail: RailState = RailState(),
-                 step: float = 1e-3, command_timeout: float = 0.05, name: str = "Plant") -> None:
+    def __init__(self, params: DriveParams, *, codec: Codec, seed: int = 0, rail: RailState = DRY_RAIL,
+                 step: float = 1e-3, command_timeout: float = 0.05,
+                 sensors: Mapping[str, SensorParams] = {}, name: str = "Plant") -> None:
         super().__init__(name, codec=codec, consumes=("TractionCommand", "RailCondition"))
         self.params = params
-        self.rail = rail
-        self.state = DriveState()
-        self.rng = np.random.default_rng(seed)
+        self.drive = Drive(params, rail=rail)
+        rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3)]
+        self.sensors = {"WheelSpeed": Sensor(sensors.get("WheelSpeed", WHEEL_SPEED), rngs[0]),
+                        "MotorFeedback": Sensor(sensors.get("MotorFeedback", MOTOR_TORQUE), rngs[1]),
+                        "VehicleSpeed": Sensor(sensors.get("VehicleSpeed", GROUND_SPEED), rngs[2])}
         self.torque_request = 0.0
         self._step_ns = to_ns(step)
         self._dt = self._step_ns / 1e9
         self._timeout_ns = to_ns(command_timeout)
         self._last_step_ns = 0
         self._last_command_ns: int | None = None
-        self._u = drive.drive_input(0.0, rail)
-        self.outputs = drive.step(self.state, self._u, self._dt, params)[1]
+        self._peak_cache: tuple[object, tuple[float, float]] | None = None
+        self.outputs = Drive(params, rail=rail).step(0.0, self._dt)
         self._every(step, self._integrate)
         self._send_cyclic("WheelSpeed", "MotorFeedback", "VehicleSpeed", "PlantTruth", "PlantTruthPeak")
 
@@ -75,9 +81,17 @@ class PlantNode(Node):
             self.torque_request = float(signals["TorqueRequest"])
             self._last_command_ns = t_ns
         else:
-            self.rail = RailState(friction=float(signals["FrictionCoefficient"]),
-                                  roughness=float(signals["RoughnessFactor"]), grade=float(signals["Grade"]))
-        self._u = drive.drive_input(self._request(t_ns), self.rail)
+            self.drive.rail = RailState(friction=float(signals["FrictionCoefficient"]),
+                                        roughness=float(signals["RoughnessFactor"]), grade=float(signals["Grade"]))
+
+    @property
+    def state(self):
+        """The drive's state (plant.drive.DriveState)."""
+        return self.drive.state
+
+    @property
+    def rail(self) -> RailState:
+        return self.drive.rail
 
     def _commanded(self, now_ns: int) -> bool:
         return self._last_command_ns is not None and now_ns - self._last_command_ns <= self._timeout_ns
@@ -87,10 +101,9 @@ class PlantNode(Node):
 
     # -- dynamics --------------------------------------------------------------------------------------
     def _integrate(self, now_ns: int) -> None:
-        if not self._commanded(now_ns) and self._u[0] != 0.0:
-            self._u = drive.drive_input(0.0, self.rail)
+        request = self._request(now_ns)
         while self._last_step_ns + self._step_ns <= now_ns:
-            self.state, self.outputs = drive.step(self.state, self._u, self._dt, self.params)
+            self.outputs = self.drive.step(request, self._dt)
             self._last_step_ns += self._step_ns
 
     def plant_state(self, now_ns: int) -> int:
@@ -103,11 +116,11 @@ class PlantNode(Node):
     def _signals(self, msg_name: str, now_ns: int) -> Mapping[str, float]:
         s, out = self.state, self.outputs
         if msg_name == "WheelSpeed":
-            return {"WheelAngularSpeed": _clip(s.omega, -400.0, 400.0)}
+            return {"WheelAngularSpeed": _clip(self.sensors[msg_name].sample(s.omega), -400.0, 400.0)}
         if msg_name == "MotorFeedback":
-            return {"MotorTorque": _clip(s.torque, -80e3, 80e3)}
+            return {"MotorTorque": _clip(self.sensors[msg_name].sample(s.torque), -80e3, 80e3)}
         if msg_name == "VehicleSpeed":
-            return {"GroundSpeed": _clip(s.speed, -10.0, 120.0)}
+            return {"GroundSpeed": _clip(self.sensors[msg_name].sample(s.speed), -10.0, 120.0)}
         if msg_name == "PlantTruth":
             return {"TrueCreepage": _clip(out.creepage, -1.0, 1.0),
                     "CreepForce": _clip(out.creep_force, -250e3, 250e3),
@@ -118,5 +131,10 @@ class PlantNode(Node):
                 "WheelBulkTemperature": _clip(s.theta_bulk, 0.0, 1000.0), "PlantState": self.plant_state(now_ns)}
 
     def _peak(self) -> tuple[float, float]:
-        peak = creep_peak(self.state.speed, self.state.theta_bulk, self.rail, self.params)
-        return float(peak.traction_coeff), float(peak.creepage)
+        """Peak of the creep curve; recomputed only when the drive rebuilds its creep-curve table (speed,
+        bulk temperature or rail changed beyond the table's tolerance)."""
+        curve = self.drive.curve()
+        if self._peak_cache is None or self._peak_cache[0] is not curve:
+            peak = creep_peak(self.state.speed, self.state.theta_bulk, self.rail, self.params)
+            self._peak_cache = (curve, (float(peak.traction_coeff), float(peak.creepage)))
+        return self._peak_cache[1]

@@ -1,0 +1,92 @@
+"""Lockstep bench speed: real-time factor of the default scenario with recording, frames/s, and a profile.
+
+    .venv/bin/python benchmarks/perf_lockstep.py [--duration S] [--profile-duration S] [--top N]
+
+Prints the machine, the real-time factor (simulated s per wall s; target >= 20x on a 2-core machine), the
+frames per wall second through bus model + python-can virtual buses + codec + MCAP recorder, and a cProfile
+breakdown (own time per function, grouped by module) of a shorter run.
+"""
+from __future__ import annotations
+
+import argparse
+import cProfile
+import os
+import platform
+import pstats
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from bench.codec import Codec  # noqa: E402
+from bench.lockstep import run_scenario  # noqa: E402
+from bench.scenario import get_scenario  # noqa: E402
+
+
+def _machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{platform.platform()}, {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
+
+def _run(duration: float, out: Path, codec: Codec):
+    start = time.perf_counter()
+    done = run_scenario(get_scenario("default-v1"), out_path=out, seed=0, duration_s=duration, codec=codec)
+    return done, time.perf_counter() - start
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=20.0, help="simulated seconds for the timing run")
+    ap.add_argument("--profile-duration", type=float, default=5.0, help="simulated seconds for the profile")
+    ap.add_argument("--top", type=int, default=25, help="functions listed in the profile")
+    args = ap.parse_args(argv)
+    codec = Codec.from_dbc()
+    print(f"machine: {_machine()}")
+    with tempfile.TemporaryDirectory() as tmp:
+        done, wall = _run(args.duration, Path(tmp) / "timing.mcap", codec)
+        frames = done.result.total_frames
+        size = (Path(tmp) / "timing.mcap").stat().st_size
+        print(f"default-v1, {args.duration:g} s simulated in {wall:.2f} s wall: "
+              f"real-time factor {args.duration / wall:.2f}x (target >= 20x)")
+        print(f"frames: {frames} ({frames / args.duration:.0f} per simulated s, {frames / wall:.0f} per wall s "
+              f"through bus model + virtual buses + codec + recorder); bus load {100 * done.result.bus_load:.1f} %; "
+              f"recording {size / 1e6:.2f} MB")
+        prof = cProfile.Profile()
+        prof.enable()
+        _run(args.profile_duration, Path(tmp) / "profile.mcap", codec)
+        prof.disable()
+    stats = pstats.Stats(prof)
+    by_area: dict[str, float] = defaultdict(float)
+    total = 0.0
+    for (file, _line, _fn), (_cc, _nc, tt, _ct, _callers) in stats.stats.items():  # type: ignore[attr-defined]
+        total += tt
+        path = file.replace("\\", "/")
+        area = "other"
+        for key in ("plant/", "controller/", "bench/recording", "bench/nodes", "bench/codec", "bench/busmodel",
+                    "bench/lockstep", "bench/frames", "cantools", "can/", "mcap", "json", "numpy", "copy.py",
+                    "queue.py"):
+            if key in path:
+                area = key.rstrip("/")
+                break
+        by_area[area] += tt
+    print(f"\nprofile of {args.profile_duration:g} s simulated: own time by area (total {total:.2f} s)")
+    for area, tt in sorted(by_area.items(), key=lambda kv: -kv[1]):
+        print(f"  {area:18s} {tt:7.3f} s  {100 * tt / total:5.1f} %")
+    print()
+    stats.sort_stats("tottime").print_stats(args.top)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
