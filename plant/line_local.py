@@ -258,7 +258,7 @@ def solve_line_contact(load_per_width: float, half_width: float, creepage: float
     compliance_factor : multiplies the elastic compliance 2(1−ν)/(πG) (the strip model uses it to match
         Kalker's slope, roughness to soften the contact) [-], > 0
     n_cells : cells along the contact (default 200: Carter to ≈ 0.2 % in force)
-    tol : convergence of the thermal iteration, max |T(Θ) − Θ| [K]
+    tol : convergence of the thermal iteration: max |T(Θ) − Θ| ≤ tol + 10⁻⁴ max Θ [K]
     max_iter : thermal iterations before :class:`ConvergenceError`
 
     Returns
@@ -276,8 +276,10 @@ def solve_line_contact(load_per_width: float, half_width: float, creepage: float
 
 
 def solve_checked(n_prime: float, a: float, xi: float, v0: float, friction: FrictionModel, bulk: float,
-                  material: Steel, factor: float, n: int, tol: float, max_iter: int) -> LineLocalSolution:
-    """:func:`solve_line_contact` on arguments already validated (plain floats), for callers that loop."""
+                  material: Steel, factor: float, n: int, tol: float, max_iter: int,
+                  theta_start: np.ndarray | None = None) -> LineLocalSolution:
+    """:func:`solve_line_contact` on arguments already validated (plain floats), for callers that loop;
+    ``theta_start`` (n,) [K] replaces the isothermal solution as the first guess of the thermal iteration."""
     grid = _grid(n)
     p0 = 2.0 * n_prime / (np.pi * a)
     sign, xi_abs = (1.0 if xi >= 0.0 else -1.0), abs(xi)
@@ -307,33 +309,32 @@ def solve_checked(n_prime: float, a: float, xi: float, v0: float, friction: Fric
         q, w, m = solver.solve(mu)
         return heat_gain * (grid.heat @ np.abs(q * w)), (q, w, m, mu)
 
-    theta = np.zeros(n)
-    new, state = temperature_of(theta)
+    new, state = temperature_of(np.zeros(n))
     if not thermal:
         return finish(*state[:3], new, state[3], solver, 0)
-    theta, hist_x, hist_r = new, [], []
+    theta = new if theta_start is None else np.maximum(theta_start, 0.0)
     new, state = temperature_of(theta)
     residual = new - theta
     omega, best = 1.0, np.inf
+    dx_hist: list[np.ndarray] = []                   # Anderson history: differences of Θ and of T(Θ) − Θ
+    dr_hist: list[np.ndarray] = []
     for iteration in range(1, max_iter + 1):
         norm = float(np.max(np.abs(residual)))
-        if norm <= tol:
+        if norm <= tol + 1e-4 * float(np.max(new)):
             return finish(*state[:3], new, state[3], solver, iteration)
         if norm > best:                              # safeguard: restart Anderson, damp harder
-            hist_x, hist_r, omega = [], [], 0.5 * omega
+            dx_hist, dr_hist, omega = [], [], 0.5 * omega
         best = min(best, norm)
-        hist_x.append(theta.copy())
-        hist_r.append(residual.copy())
-        hist_x, hist_r = hist_x[-4:], hist_r[-4:]
         step = theta + omega * residual
-        if len(hist_r) > 1:
-            dr = np.diff(np.array(hist_r), axis=0).T           # (n, k)
-            dx = np.diff(np.array(hist_x), axis=0).T
+        if dr_hist:
+            dr, dx = np.array(dr_hist).T, np.array(dx_hist).T      # (n, k), k ≤ 3
             gamma = np.linalg.lstsq(dr, residual, rcond=None)[0]
             step = step - (dx + omega * dr) @ gamma
-        theta = np.maximum(step, 0.0)
-        new, state = temperature_of(theta)
-        residual = new - theta
+        step = np.maximum(step, 0.0)
+        new, state = temperature_of(step)
+        new_residual = new - step
+        dx_hist, dr_hist = (dx_hist + [step - theta])[-3:], (dr_hist + [new_residual - residual])[-3:]
+        theta, residual = step, new_residual
     raise ConvergenceError(
         f"line-local: thermal iteration did not converge in {max_iter} iterations "
         f"(creepage {xi:g}, speed {v0:g} m/s, residual {float(np.max(np.abs(residual))):.3g} K > tol {tol:g} K)")

@@ -129,10 +129,15 @@ def solve_strips(normal_load: float, a: float, b: float, creepage: float, *, spe
     v0 = float(check_positive("speed", speed, "m/s"))
     bulk = float(check_range("theta_bulk", theta_bulk, 0.0, unit="K"))
     cells = int(check_range("n_cells", n_cells, 8, 4000))
-    strips = tuple(solve_checked(float(load), float(hw), xi, v0, friction, bulk, material, float(factor), cells,
-                                 0.01, 200)
-                   for load, hw in zip(loads, half_widths))
+    strips: list[LineLocalSolution] = []
+    for load, hw in zip(loads, half_widths):
+        # warm start from the neighbour strip: for the same shape Θ scales with p0 √a ∝ N'/√a (PHYSICS §6)
+        start = None if not strips else (strips[-1].temperature * (load / strips[-1].load_per_width)
+                                         * np.sqrt(previous_hw / hw))
+        previous_hw = hw
+        strips.append(solve_checked(float(load), float(hw), xi, v0, friction, bulk, material, float(factor),
+                                    cells, 0.01, 200, start))
     width = dt * b
     force = 2.0 * width * sum(s.force for s in strips)
-    return StripLocalSolution(y=t * b, width=width, strips=strips, force=force, normal_load=n_load,
+    return StripLocalSolution(y=t * b, width=width, strips=tuple(strips), force=force, normal_load=n_load,
                               compliance_factor=factor)

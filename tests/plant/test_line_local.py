@@ -105,7 +105,9 @@ def test_steep_friction_converges_to_a_fixed_point(xi, speed):
     converges, and the returned state is self-consistent: μ = f(Θ) and Θ = heat integral of |q w|."""
     sol = solve_line_contact(float(WHEEL.load_per_width), float(WHEEL.a), xi, speed=speed, friction=STEEP,
                              tol=1e-3)
-    np.testing.assert_allclose(sol.mu, STEEP(sol.temperature), atol=0.18 / 30.0 * 2e-3)
+    # μ was evaluated at the previous iterate, within the convergence criterion tol + 1e-4 max Θ
+    np.testing.assert_allclose(sol.mu, STEEP(sol.temperature),
+                               atol=0.18 / 30.0 * (1e-3 + 1e-4 * sol.max_temperature) * 1.01)
     # independent quadrature of Θ(x) = ε/√(πλρc v0) ∫ v0 |w||q| /√(x − s) ds at a few cell centres
     h = sol.x[1] - sol.x[0]
     flux = 0.5 * speed * np.abs(sol.creep * sol.traction) / np.sqrt(np.pi * STEEL.thermal_effusivity_sq * speed)
