@@ -17,8 +17,8 @@ DT = 1e-3
 
 
 @pytest.fixture(scope="module")
-def params(law_name) -> DriveParams:
-    return DriveParams(law=law_name)
+def params() -> DriveParams:
+    return DriveParams()   # she-thermal, dry rail defaults
 
 
 def _run(drive: Drive, torque: float, seconds: float, dt: float = DT) -> list:
