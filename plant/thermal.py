@@ -90,7 +90,7 @@ def _scale(fx_lin: np.ndarray, fy_lin: np.ndarray, t_lin: np.ndarray, mu_n: np.n
            h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """F = (h μN/|F_lin|) F_lin, with F = 0 where F_lin = 0."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = h * mu_n / t_lin
+        ratio = np.asarray(h * mu_n / t_lin)  # 0-d array (not a scalar) for scalar input
     ratio[t_lin == 0.0] = 0.0
     return ratio * fx_lin, ratio * fy_lin
 
@@ -150,7 +150,7 @@ def _bracketed_root(u: np.ndarray, r: np.ndarray, theta_bulk: np.ndarray | float
     theta_out, mu_out, h_out = np.empty(size), np.empty(size), np.empty(size)
     mu_b = friction(theta_bulk)  # a single number for a uniform bulk temperature
     rise_b = r * (mu_b * (1.0 - _power(np.maximum(1.0 - u / mu_b, 0.0), n_exp)))  # −g(Θ_b)
-    prev, g_prev = theta_bulk, -rise_b
+    prev, g_prev = np.broadcast_to(theta_bulk, (size,)), -rise_b
     theta = theta_bulk + rise_b             # T(Θ_b): g ≥ 0 there because μ(T(Θ_b)) ≤ μ(Θ_b)
     g, mu, h = g_parts(theta, u, r, theta_bulk)
     lo, hi = theta - g, theta
