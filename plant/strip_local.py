@@ -25,7 +25,7 @@ from .kalker import kalker_coefficients
 from .line_local import LineLocalSolution, solve_checked
 from .materials import STEEL, Steel
 
-DEFAULT_STRIPS = 16
+DEFAULT_STRIPS = 12
 DEFAULT_STRIP_CELLS = 100
 
 

@@ -6,13 +6,13 @@ mu = 0.30 falling by 0.18 over 400 K, over creepage 0.1 … 10 % and speed 5, 30
 
 Measured (this sweep, default grids), force deviation (mean law − local)/(mu_ref N):
     line:    −0.14 % … +2.03 % (max at xi = 10 %, 50 m/s; below 0.2 % up to xi = 1 %)
-    ellipse: −3.12 % … +2.70 % (the −3 % at xi ≤ 0.3 % is SHE's isothermal saturation shape, not heat;
-             the thermal part grows to +2.7 % at xi = 10 %, 50 m/s)
+    ellipse: −3.09 % … +2.63 % (the −3 % at xi ≤ 0.3 % is SHE's isothermal saturation shape, not heat;
+             the thermal part grows to +2.6 % at xi = 10 %, 50 m/s)
 At high creepage and speed the mean laws overestimate the force: the local temperature peaks behind the
 centre where the pressure is still high, so the pressure-weighted Θ that sets the force exceeds the
 uniform mean that the mean laws use. Mean temperature, (mean law − local)/local for xi ≥ 1 %:
-    line ≤ 6.0 %, ellipse ≤ 4.8 % (at xi ≤ 0.3 % the mean laws, which assume the heat of full sliding,
-    are up to twice the local mean: in partial slip the heat is released late, in the trailing slip zone).
+    line ≤ 6.0 %, ellipse ≤ 5.0 % (at xi ≤ 0.3 % the mean laws, which assume the heat of full sliding,
+    are 1.8 to 2.1 times the local mean at xi = 0.1 %: in partial slip the heat is released late, in the trailing slip zone).
 Asserted bounds sit a little above the measurements (rounded up by about 0.3–0.5 points), so that a
 change in any of the four laws that moves them apart shows up.
 """
@@ -60,4 +60,4 @@ def test_mean_temperature_deviation_within_measured_bound(sweep):
     # in partial slip the local heat comes late: the mean laws are hotter than the local mean
     assert np.all(rel[0] > 0.5)
     # local hot spots: the maximum is well above the mean everywhere
-    assert np.all(local.max_temperature_rise > 1.25 * local.temperature_rise)   # measured ≥ 1.32
+    assert np.all(local.max_temperature_rise > 1.25 * local.temperature_rise)   # measured ≥ 1.32 (line), 1.57 (ellipse)

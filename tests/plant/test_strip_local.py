@@ -23,8 +23,8 @@ AMBIENT_C = 20.0   # a guess: PHYSICS quotes CONTACT's temperatures in °C witho
 
 
 def test_contact_reference_with_falling_friction():
-    """CONTACT: Fx/(0.3 N) = 0.866, max 137.5 °C. Measured: 0.881 (+1.8 %), max 148.0 °C (rise 128.0 K vs
-    117.5 K at 20 °C ambient: +9 %). Asserted: force within 3 % (the brief's bound), max within 12 % in K.
+    """CONTACT: Fx/(0.3 N) = 0.866, max 137.5 °C. Measured (12 strips × 100 cells): 0.882 (+1.8 %), max 147.7 °C (rise
+    127.7 K vs 117.5 K at 20 °C ambient: +8.7 %). Asserted: force within 3 % (the brief's bound), max within 12 % in K.
     The strips ignore the lateral heat flow and the coupling of the strips' slip, both of which CONTACT has."""
     sol = solve_strips(**CONTACT_CASE, creepage=-0.03333, speed=30.0,
                        friction=PiecewiseLinearFriction(0.30, -0.18, 0.0, 400.0))
@@ -33,8 +33,8 @@ def test_contact_reference_with_falling_friction():
 
 
 def test_contact_reference_with_constant_friction():
-    """CONTACT: Fx/(mu N) = 1.000, max 166.8 °C. Measured 1.000 and 171.8 °C (rise 151.8 K vs 146.8 K:
-    +3.4 %); asserted 5 %. With PHYSICS §6's doubled kernel the rise would be twice: ≈ 304 K."""
+    """CONTACT: Fx/(mu N) = 1.000, max 166.8 °C. Measured 1.000 and 171.3 °C (rise 151.3 K vs 146.8 K:
+    +3.1 %); asserted 5 %. With PHYSICS §6's doubled kernel the rise would be twice: ≈ 304 K."""
     sol = solve_strips(**CONTACT_CASE, creepage=0.03333, speed=30.0, friction=ConstantFriction(0.3))
     assert sol.force / (0.3 * 100e3) == pytest.approx(1.0, abs=1e-9)
     assert sol.max_temperature == pytest.approx(166.8 - AMBIENT_C, rel=0.05)
@@ -42,7 +42,7 @@ def test_contact_reference_with_constant_friction():
 
 @pytest.mark.parametrize("xi, exact", [(0.0012, 0.6495), (0.0020, 0.8813), (0.0032, 0.9979), (0.0060, 0.9997)])
 def test_kalker_exact_theory(xi, exact):
-    """CONTACT 44×44 (±1 %): measured deviations −0.4, +0.2, +0.2, +0.03 %; asserted 3 % (brief) at ≥ 0.3 %,
+    """CONTACT 44×44 (±1 %): measured deviations −0.30, +0.18, +0.17, +0.03 %; asserted 3 % (brief) at ≥ 0.3 %,
     and 1.5 % on the knee below it."""
     sol = solve_strips(**KALKER_CASE, creepage=xi, speed=30.0, friction=ConstantFriction(0.33))
     tol = 0.03 if xi >= 0.003 else 0.015
@@ -59,7 +59,7 @@ def test_small_creep_slope_is_kalkers(k_slope):
 
 
 def test_mean_temperature_and_energy():
-    """Rigid sliding: area mean of the strips' Θ vs 4P/(25 b √(a v0 λρc)): measured +0.2 % (−1.0 % at xi = 3.3 %)
+    """Rigid sliding: area mean of the strips' Θ vs 4P/(25 b √(a v0 λρc)): measured −0.1 % (−1.3 % at xi = 3.3 %)
     (the strips integrate the 2D source exactly, Ertz's formula is a fit); power = v0 Fx xi: measured 0.01 %."""
     xi = 0.3
     sol = solve_strips(**CONTACT_CASE, creepage=xi, speed=30.0, friction=ConstantFriction(0.3))
