@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from bisect import bisect_right
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -126,17 +127,27 @@ class CreepCurve:
         return f0 + t * (f1 - f0), (f1 - f0) / (x1 - x0), mu, temp
 
     def peak(self, speed: float, wheel_load: float) -> tuple[float, float]:
-        """(peak F/N [-], creepage at the peak [-]) on the traction side, parabola in log ξ through the grid's
-        best three points (agrees with :func:`creep_peak` to ~1e-4 in F/N)."""
+        """(peak F/N [-], creepage at the peak [-]) on the traction side at ``speed``: the peaks of the two
+        speed rows (parabola in log ξ through each row's best three grid points), blended linearly in speed
+        (agrees with :func:`creep_peak` to ~1e-4 in F/N and ~1 % in creepage)."""
+        (f_lo, x_lo), (f_hi, x_hi) = self._row_peaks
         w = (speed - self.v_lo) / (self.v_hi - self.v_lo)
+        return (f_lo + w * (f_hi - f_lo)) / wheel_load, x_lo + w * (x_hi - x_lo)
+
+    @cached_property
+    def _row_peaks(self) -> tuple[tuple[float, float], tuple[float, float]]:
         n0 = len(self.xi) // 2 + 1                                   # first positive creepage
-        f = [(a + w * (b - a)) / wheel_load for a, b in zip(self.fx_lo[n0:], self.fx_hi[n0:])]
-        k = min(max(max(range(len(f)), key=f.__getitem__), 1), len(f) - 2)
-        f0, f1, f2 = f[k - 1], f[k], f[k + 1]
-        curvature = f0 - 2.0 * f1 + f2
-        shift = min(1.0, max(-1.0, 0.5 * (f0 - f2) / curvature)) if curvature < 0.0 else 0.0
-        log_step = np.log(self.xi[n0 + 1] / self.xi[n0])
-        return f1 - 0.25 * (f0 - f2) * shift, float(self.xi[n0 + k] * np.exp(shift * log_step))
+        log_step = float(np.log(self.xi[n0 + 1] / self.xi[n0]))
+        return _row_peak(self.fx_lo[n0:], self.xi[n0:], log_step), _row_peak(self.fx_hi[n0:], self.xi[n0:], log_step)
+
+
+def _row_peak(f: tuple[float, ...], xi: tuple[float, ...], log_step: float) -> tuple[float, float]:
+    """Peak (force, creepage) of one tabulated row on a logarithmic grid, parabola through the best three."""
+    k = min(max(max(range(len(f)), key=f.__getitem__), 1), len(f) - 2)
+    f0, f1, f2 = f[k - 1], f[k], f[k + 1]
+    curvature = f0 - 2.0 * f1 + f2
+    shift = min(1.0, max(-1.0, 0.5 * (f0 - f2) / curvature)) if curvature < 0.0 else 0.0
+    return f1 - 0.25 * (f0 - f2) * shift, xi[k] * float(np.exp(shift * log_step))
 
 
 def _blend(lo: tuple[float, ...], hi: tuple[float, ...], i: int, t: float, w: float) -> float:
