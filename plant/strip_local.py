@@ -8,7 +8,8 @@ do not exchange heat or traction (the heat flows along x far faster than across:
 creepage only; the problem is symmetric in y, so only one half of the strips is solved.
 
 Compliance choice: plain strip theory has the 2D compliance, whose small-creep slope
-Σ π a_k G/(2(1−ν)) Δy ≈ π² G a b/(4(1−ν)) is below Kalker's G a b C11 (by 8 % for a/b = 0.56, ν = 0.28).
+Σ π a_k G/(2(1−ν)) Δy ≈ π² G a b/(4(1−ν)) is below Kalker's G a b C11
+(by 10 % for a/b = 0.56, ν = 0.28; with 12 strips the factor is 0.911).
 Every strip's compliance is divided by the same factor so that the model's slope equals k_slope · G a b C11
 exactly; the shape of the saturation then comes from the strips (outer strips, with less pressure,
 saturate first), which lands within 1 % of Kalker's exact theory at and beyond 0.3 % creepage (tests).
