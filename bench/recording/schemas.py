@@ -100,12 +100,12 @@ def raw_frame_payload(msg: can.Message, *, sender: str | None, name: str | None)
         "error_state_indicator": bool(msg.error_state_indicator),
         "is_rx": bool(msg.is_rx),
         "dlc": int(msg.dlc),
-        "data": list(data),
-        "data_hex": data.hex(),
         "channel": "" if channel is None else str(channel),
         "channel_type": channel_type,
         "sender": sender or "",
         "name": name or "",
+        "data": list(data),  # data last: RawFrameEncoder caches everything before it
+        "data_hex": data.hex(),
     }
 
 

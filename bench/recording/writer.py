@@ -22,12 +22,12 @@ from cantools.database.can import Message as DbcMessage
 from mcap.exceptions import McapError
 from mcap.writer import CompressionType, Writer
 
+from .encoding import DecodedEncoder, RawFrameEncoder
 from .errors import RecordingError
 from .flush import FlushPolicy, log_time_ns
 from .metadata import metadata_record
-from .schemas import (PROTECTION_SIGNALS, RAW_TOPIC, TRUTH_MESSAGES, TRUTH_TOPIC, decoded_message_schema,
-                      decoded_payload, decoded_topic, dumps, raw_frame_payload, raw_frame_schema, truth_payload,
-                      truth_schema)
+from .schemas import (LABELS_KEY, PROTECTION_SIGNALS, RAW_TOPIC, TRUTH_MESSAGES, TRUTH_TOPIC,
+                      decoded_message_schema, decoded_topic, dumps, raw_frame_schema, truth_payload, truth_schema)
 
 _COMPRESSIONS = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD, "none": CompressionType.NONE}
 DBC_MEDIA_TYPE = "text/x-dbc"
@@ -98,6 +98,8 @@ class McapRecorder(can.Listener):
         self._dbc = dbc
         self._by_id: dict[tuple[int, bool], DbcMessage] = {
             (m.frame_id, bool(m.is_extended_frame)): m for m in dbc.messages}
+        self._raw_encoder = RawFrameEncoder()
+        self._decoders = {m.name: DecodedEncoder(m) for m in dbc.messages}
         self._policy = flush
         self._lock = threading.Lock()
         self._stream, self._owns_stream = self._open(output)
@@ -187,7 +189,7 @@ class McapRecorder(can.Listener):
         dbc_msg = self._by_id.get((msg.arbitration_id, bool(msg.is_extended_id)))
         if sender is None and dbc_msg is not None and len(dbc_msg.senders) == 1:
             sender = dbc_msg.senders[0]
-        raw = dumps(raw_frame_payload(msg, sender=sender, name=None if dbc_msg is None else dbc_msg.name))
+        raw = self._raw_encoder(msg, sender=sender, name=None if dbc_msg is None else dbc_msg.name)
         with self._lock:
             self._check_open()
             seq = self._frames & 0xFFFFFFFF
@@ -259,12 +261,13 @@ class McapRecorder(can.Listener):
         except (cantools.database.DecodeError, ValueError, KeyError, IndexError):
             self._undecodable += 1
             return
-        self._writer.add_message(self._decoded_channels[dbc_msg.name], log_time=t,
-                                 data=dumps(decoded_payload(dbc_msg, signals)), publish_time=t, sequence=seq)
+        payload = self._decoders[dbc_msg.name].payload(signals)
+        self._writer.add_message(self._decoded_channels[dbc_msg.name], log_time=t, data=dumps(payload),
+                                 publish_time=t, sequence=seq)
         self._decoded += 1
         if dbc_msg.name in self._truth_sources:
-            values = {k: v for k, v in signals.items() if k not in PROTECTION_SIGNALS}
-            self._writer.add_message(self._truth_channel, log_time=t, data=dumps(truth_payload(values)),
+            values = {k: v for k, v in payload.items() if k not in PROTECTION_SIGNALS and k != LABELS_KEY}
+            self._writer.add_message(self._truth_channel, log_time=t, data=dumps(values),
                                      publish_time=t, sequence=self._truth & 0xFFFFFFFF)
             self._truth += 1
 

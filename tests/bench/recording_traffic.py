@@ -4,6 +4,7 @@ Not a test module: plain functions that build frames from a cantools Database wi
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import can
@@ -25,9 +26,10 @@ def random_signals(db_msg: cantools.database.can.Message, rng: np.random.Generat
     """Random in-range physical values (on the signal's scale grid) for every signal of ``db_msg``."""
     values: dict[str, float] = {}
     for sig in db_msg.signals:
-        raw_low = sig.scaled_to_raw(sig.minimum)
-        raw_high = sig.scaled_to_raw(sig.maximum)
-        values[sig.name] = sig.raw_to_scaled(int(rng.integers(raw_low, raw_high + 1)), decode_choices=False)
+        raw_low = math.ceil(sig.scaled_to_raw(sig.minimum))
+        raw_high = math.floor(sig.scaled_to_raw(sig.maximum))
+        value = sig.raw_to_scaled(int(rng.integers(raw_low, raw_high + 1)), decode_choices=False)
+        values[sig.name] = min(max(value, sig.minimum), sig.maximum)  # float rounding at the range ends
     return values
 
 

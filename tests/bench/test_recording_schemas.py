@@ -5,13 +5,20 @@ import json
 
 import can
 import jsonschema
+import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from bench.dbc import load_dbc
+
 from bench.recording import RecordingError, log_time_ns, metadata_record, parse_metadata_value
-from bench.recording.schemas import dumps, frame_from_payload, raw_frame_payload, raw_frame_schema, truth_payload
+from bench.recording.encoding import DecodedEncoder, RawFrameEncoder
+from bench.recording.schemas import (decoded_payload, dumps, frame_from_payload, raw_frame_payload, raw_frame_schema,
+                                     truth_payload)
 from plant.errors import ParameterError
+
+from recording_traffic import load_small_dbc, random_signals
 
 RAW_VALIDATOR = jsonschema.Draft202012Validator(raw_frame_schema())
 
@@ -74,6 +81,37 @@ def test_raw_payload_round_trips_every_frame_field(msg, sender):
     assert bytes(back.data) == bytes(msg.data) and back.dlc == msg.dlc
     assert back.error_state_indicator == msg.error_state_indicator
     assert encoded["sender"] == (sender or "")
+
+
+ENCODER = RawFrameEncoder(max_cached=64)  # small cache: the test sees both cached and uncached headers
+
+
+@given(msgs=st.lists(can_messages(), min_size=1, max_size=4), sender=st.one_of(st.none(), st.text(max_size=10)),
+       name=st.one_of(st.none(), st.sampled_from(["WheelSpeed", "Über"])))
+def test_fast_raw_encoder_gives_the_reference_bytes(msgs, sender, name):
+    for msg in msgs + msgs:  # the second pass hits the header cache
+        assert ENCODER(msg, sender=sender, name=name) == dumps(raw_frame_payload(msg, sender=sender, name=name))
+    other = can.Message(timestamp=msgs[0].timestamp, arbitration_id=msgs[0].arbitration_id,
+                        is_extended_id=msgs[0].is_extended_id, channel=msgs[0].channel,
+                        data=bytes([0xFF] * 8) if not msgs[0].is_fd else b"", is_rx=msgs[0].is_rx)
+    assert ENCODER(other, sender=sender, name=name) == dumps(raw_frame_payload(other, sender=sender, name=name))
+
+
+@pytest.fixture(scope="module")
+def databases():
+    return load_small_dbc(), load_dbc()
+
+
+@settings(max_examples=30, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(seed=st.integers(0, 2**32 - 1))
+def test_fast_decoded_encoder_gives_the_reference_payload(databases, seed):
+    rng = np.random.default_rng(seed)
+    for db in databases:
+        for message in db.messages:
+            data = message.encode(random_signals(message, rng), strict=True)
+            signals = message.decode(data, decode_choices=False)
+            assert DecodedEncoder(message).payload(signals) == decoded_payload(message, signals)
+            assert DecodedEncoder(message)(signals) == dumps(decoded_payload(message, signals))
 
 
 @given(ns=st.integers(0, 2**53))
