@@ -36,7 +36,7 @@ scaled in proportion (thermal laws, so the relative fall of μ with temperature 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property, lru_cache, partial
 from typing import Mapping, NamedTuple
 
@@ -44,13 +44,9 @@ import numpy as np
 
 from .contact import EllipticContact, LineContact
 from .errors import ParameterError, check_positive, check_range
+from .heating import DEFAULT_HEATING, TreadHeatingParams, tread_temperature_step
 from .laws import CreepForces, CreepLaw, get_law
 from .materials import STEEL, Steel
-
-try:  # plant/heating.py (the wheel bulk temperature model) is written by another engineer
-    from .heating import DEFAULT_HEATING, TreadHeatingParams, tread_temperature_step
-except ImportError:  # TODO(heating): drop this fallback once plant/heating.py is committed
-    DEFAULT_HEATING = TreadHeatingParams = tread_temperature_step = None  # type: ignore[assignment,misc]
 
 GRAVITY = 9.81
 """Standard gravity [m/s²]."""
@@ -98,10 +94,6 @@ def drive_input(torque_request: float, rail: RailState = DRY_RAIL) -> np.ndarray
     return np.array([torque_request, rail.friction, rail.roughness, rail.grade], dtype=float)
 
 
-def _default_law_params() -> tuple[tuple[str, float], ...]:
-    return (("dmu", -0.18), ("theta_ref", 0.0), ("dtheta", 400.0))
-
-
 @dataclass(frozen=True)
 class DriveParams:
     """Parameters of one driven axle (defaults: PHYSICS §10, a Bo'Bo' locomotive with a light train).
@@ -126,7 +118,9 @@ class DriveParams:
     law_params : overrides of the law's parameters as (name, value) pairs (a mapping is accepted and
         converted); the friction level and roughness of :class:`RailState` and the bulk temperature of the
         state replace ``mu``/``mu_ref``/``mu0``, ``k_slope`` and ``theta_bulk`` at every evaluation.
-        Default: ``dmu = −0.18`` over ``dtheta = 400 K`` from ``theta_ref = 0`` (CONTACT's examples).
+        Default: none, i.e. the law's defaults; for ``she-thermal`` ``dmu = −0.18`` over ``dtheta = 400 K``
+        from ``theta_ref = 0`` (CONTACT's examples), which with the default rail (friction 0.35, roughness
+        0.3) puts the dry peak at F/N = 0.347 … 0.322 and ξ = 1.7 … 1.4 % for 0.5 … 50 m/s.
     reference_friction : the friction level at which ``law_params``' ``dmu`` holds; ``dmu`` scales by
         friction / reference_friction [-], default 0.30
     heating : tread heating model parameters (:class:`plant.heating.TreadHeatingParams`, default its
@@ -150,9 +144,9 @@ class DriveParams:
     davis_c: float = 1.0
     max_torque: float = 40_000.0
     law: str = "she-thermal"
-    law_params: tuple[tuple[str, float], ...] = field(default_factory=_default_law_params)
+    law_params: tuple[tuple[str, float], ...] = ()
     reference_friction: float = 0.30
-    heating: "TreadHeatingParams | None" = DEFAULT_HEATING
+    heating: TreadHeatingParams | None = DEFAULT_HEATING
     v_reg: float = 0.5
     v_static: float = 0.05
     material: Steel = STEEL
@@ -310,9 +304,12 @@ def _running_resistance_scalar(v: float, p: DriveParams) -> tuple[float, float]:
 
 
 def _as_params(params: DriveParams | Mapping[str, object]) -> DriveParams:
-    """python-control passes ``params`` as a dict: accept DriveParams or a mapping of its fields."""
+    """python-control passes ``params`` as a dict: accept DriveParams, ``{"drive": DriveParams}`` (cheap: use
+    this with ``control.nlsys(..., params={"drive": p})``) or a mapping of DriveParams fields."""
     if isinstance(params, DriveParams):
         return params
+    if isinstance(params, Mapping) and isinstance(params.get("drive"), DriveParams) and len(params) == 1:
+        return params["drive"]
     try:
         return DriveParams(**dict(params or {}))
     except TypeError as err:
@@ -324,7 +321,7 @@ def bulk_temperature_step(theta_bulk: float, power: float, speed: float, contact
     """θ_b [K] after ``dt`` [s] of :func:`plant.heating.tread_temperature_step` with the axle's frictional
     ``power`` [W] (half per wheel) held; ``contact_temperature`` (thermal laws: Θ = θ_b + Θ_mean [K]) caps the
     heating so that Θ ≤ 2 Θ_mean (PHYSICS §6); None for isothermal laws (no cap)."""
-    if params.heating is None or tread_temperature_step is None:
+    if params.heating is None:
         return float(theta_bulk)
     flash = None if contact_temperature is None else max(contact_temperature - theta_bulk, 0.0)
     return float(tread_temperature_step(max(theta_bulk, 0.0), 0.5 * abs(power), speed, dt, params.heating,

@@ -176,3 +176,42 @@ def test_bad_parameters_are_refused(params):
         RailState(friction=-0.1)
     with pytest.raises(ParameterError, match="dt"):
         step(DriveState(), drive_input(0.0), 0.0, params)
+
+
+def test_runs_as_a_python_control_system(params):
+    """control.nlsys with params={"drive": p} integrates the same dynamics as the fixed step."""
+    import control as ct
+    sys = ct.nlsys(drive_rhs, drive_output, states=5, inputs=4, outputs=9, params={"drive": params})
+    t = np.linspace(0.0, 0.05, 51)
+    u = np.tile(drive_input(40_000.0)[:, None], (1, t.size))
+    x0 = DriveState(5.0, 10.0, 0.0, 0.0, 0.0)
+    res = ct.input_output_response(sys, t, u, X0=list(x0), solve_ivp_method="Radau")
+    s = x0
+    for _ in range(50):
+        s, _ = step(s, drive_input(40_000.0), DT, params)
+    assert res.states[0, -1] == pytest.approx(s.speed, abs=1e-4)
+    assert res.states[1, -1] == pytest.approx(s.omega, abs=5e-4)
+    assert res.outputs[0, -1] > 0                        # traction creepage
+
+
+@pytest.mark.parametrize("law, key", [("carter", "mu"), ("polach", "mu0"), ("she", "mu")])
+def test_other_laws_take_the_rail_friction(law, key):
+    """Line-contact and Polach laws run in the drive; the friction level lands in their own parameter."""
+    p = DriveParams(law=law)
+    assert p.rail_params(0.2, 0.3)[key] == 0.2
+    drive = Drive(p, rail=RailState(friction=0.2))
+    out = _run(drive, 30_000.0, 0.5)
+    assert all(np.isfinite(o.creepage) for o in out) and drive.state.speed > 0.1
+    assert 0.0 < out[-1].traction_coeff <= 0.2 + 1e-9
+
+
+def test_wheel_heats_during_macro_slip(params):
+    """Full torque on a wet rail: the wheel slips, the frictional power heats the tread (plant.heating)."""
+    drive = Drive(params, rail=RailState(friction=0.08))
+    out = _run(drive, 40_000.0, 2.0)
+    assert out[-1].creepage > 0.5                        # macro slip: the request exceeds the adhesion
+    h = params.heating
+    # each tread gets at most its share of its own contact's energy (no losses, no cap): an upper bound
+    energy_bound = h.partition * sum(0.5 * o.frictional_power for o in out) * DT / h.heat_capacity
+    assert 0.1 < drive.state.theta_bulk < energy_bound
+    assert out[-1].contact_temperature > drive.state.theta_bulk
