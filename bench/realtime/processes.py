@@ -1,0 +1,148 @@
+"""Launch node commands as OS processes, wait until they are on the bus, stop them with a signal, collect reports.
+
+Each node is a separate interpreter (``subprocess`` running ``python -m bench plant ...`` or any command that
+follows :mod:`bench.realtime.node_cli`'s contract: print ``ready NAME`` on stdout once on the bus, stop cleanly on
+SIGINT/SIGTERM, write its JSON report to ``--report``).
+"""
+from __future__ import annotations
+
+import json
+import os
+import select
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO
+
+from plant.errors import BenchError
+
+from .node_cli import READY
+from .node_loop import NodeReport
+
+
+def bench_command(*args: str) -> list[str]:
+    """The command line of a ``bench`` subcommand run by this interpreter."""
+    return [sys.executable, "-m", "bench", *args]
+
+
+@dataclass
+class NodeProcess:
+    """One node command as a child process.
+
+    Parameters
+    ----------
+    name : str
+        The node's name (it must print ``ready NAME``).
+    argv : list[str]
+        Its command line, without ``--report`` (added here).
+    workdir : pathlib.Path
+        Directory for its report (``NAME.json``) and its stderr (``NAME.log``).
+    """
+
+    name: str
+    argv: list[str]
+    workdir: Path
+    _process: subprocess.Popen | None = field(default=None, init=False, repr=False)
+    _stderr: IO[bytes] | None = field(default=None, init=False, repr=False)
+
+    @property
+    def report_path(self) -> Path:
+        return self.workdir / f"{self.name}.json"
+
+    @property
+    def log_path(self) -> Path:
+        return self.workdir / f"{self.name}.log"
+
+    @property
+    def started(self) -> bool:
+        return self._process is not None
+
+    @property
+    def returncode(self) -> int | None:
+        return None if self._process is None else self._process.poll()
+
+    def start(self) -> "NodeProcess":
+        """Start the process (it is not on the bus yet: see :meth:`wait_ready`)."""
+        if self._process is not None:
+            raise BenchError(f"node {self.name} was already started")
+        self.workdir.mkdir(parents=True, exist_ok=True)
+        self.report_path.unlink(missing_ok=True)
+        self._stderr = open(self.log_path, "wb")
+        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        self._process = subprocess.Popen([*self.argv, "--report", str(self.report_path)], stdin=subprocess.DEVNULL,
+                                         stdout=subprocess.PIPE, stderr=self._stderr, env=env)
+        return self
+
+    def wait_ready(self, timeout: float) -> None:
+        """Block until the node printed its readiness line.
+
+        Raises
+        ------
+        BenchError
+            If it exits or stays silent for ``timeout`` [s]; the message quotes the end of its log.
+        """
+        process = self._require()
+        deadline = time.monotonic() + timeout
+        expected = f"{READY} {self.name}"
+        while (left := deadline - time.monotonic()) > 0:
+            readable, _, _ = select.select([process.stdout], [], [], left)
+            if not readable:
+                break
+            line = process.stdout.readline()
+            if not line:  # EOF: the process is gone
+                process.wait()
+                raise BenchError(f"node {self.name} exited with code {process.returncode} before it was ready: "
+                                 f"{self.log_tail()}")
+            if line.decode(errors="replace").strip() == expected:
+                return
+        raise BenchError(f"node {self.name} was not ready within {timeout} s: {self.log_tail()}")
+
+    def stop(self, *, sig: int = signal.SIGINT, timeout: float = 10.0) -> int:
+        """Send ``sig`` and wait for the exit (SIGKILL after ``timeout`` s); returns the exit code."""
+        process = self._require()
+        if process.poll() is None:
+            process.send_signal(sig)
+        return self.wait(timeout=timeout)
+
+    def wait(self, *, timeout: float) -> int:
+        """Wait for the exit (SIGKILL after ``timeout`` s); returns the exit code."""
+        process = self._require()
+        try:
+            process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+        if process.stdout is not None:
+            process.stdout.close()
+        if self._stderr is not None:
+            self._stderr.close()
+            self._stderr = None
+        return process.returncode
+
+    def report(self) -> NodeReport:
+        """The node's report, once it has exited."""
+        if not self.report_path.exists():
+            raise BenchError(f"node {self.name} wrote no report (exit code {self.returncode}): {self.log_tail()}")
+        return NodeReport.from_dict(json.loads(self.report_path.read_text()))
+
+    def log_tail(self, lines: int = 5) -> str:
+        """The last lines of the node's stderr, on one line."""
+        if not self.log_path.exists():
+            return "(no log)"
+        tail = self.log_path.read_text(errors="replace").strip().splitlines()[-lines:]
+        return " | ".join(tail) or "(empty log)"
+
+    def _require(self) -> subprocess.Popen:
+        if self._process is None:
+            raise BenchError(f"node {self.name} has not been started")
+        return self._process
+
+
+def stop_all(nodes: list[NodeProcess], *, timeout: float = 10.0) -> None:
+    """Stop the started nodes still running, in the given order, ignoring the ones never started."""
+    for node in nodes:
+        if node.started and node.returncode is None:
+            node.stop(timeout=timeout)
