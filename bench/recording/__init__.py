@@ -7,6 +7,21 @@ flush with ``allow_incomplete=True``.
 Channels: ``/can/raw`` (every frame, lossless), ``/can/<MessageName>`` (decoded signals per DBC message),
 ``/plant/truth`` (plant ground truth). Attachment: the DBC file. Metadata: whatever the caller passes
 (scenario, seed, creep law and parameters, :func:`package_versions`).
+
+Example::
+
+    db = load_dbc()                                   # any cantools Database
+    with McapRecorder("logs/run.mcap", db, dbc_file=DEFAULT_DBC,
+                      metadata={"run": {"scenario": "default-v1", "seed": 1}, "versions": package_versions()},
+                      flush=FlushPolicy(log_period=1.0)) as rec:   # real time: clock_period=1, clock=time.monotonic
+        rec.record(frame)                             # or can.Notifier(bus, [rec])
+        rec.record_truth(t, {"TrueMu": 0.31})         # full-precision truth, if the caller has it
+    for f in read_frames("logs/run.mcap"):            # allow_incomplete=True for a killed writer's file
+        f.message, f.log_time_ns, f.sender, f.name
+    Recording("logs/run.mcap").messages("/can/WheelSpeed")   # RecordedMessage(topic, log_time_ns, values)
+
+A sender or DBC name of ``""`` reads back as ``None`` (Foxglove needs one type per field, so "unknown" is the
+empty string in the file).
 """
 from __future__ import annotations
 
