@@ -1,4 +1,4 @@
-"""Seeded CAN traffic for the recording tests (shared by tests/bench/test_recording*.py and their child process).
+"""Seeded CAN traffic and a Foxglove schema check for the recording tests (shared by tests/bench/test_recording*.py and their child process).
 
 Not a test module: plain functions that build frames from a cantools Database with a seeded generator.
 """
@@ -76,3 +76,26 @@ def periodic_traffic(db: Database, rng: np.random.Generator, duration: float, *,
             frames.append(can.Message(timestamp=i / rate_hz, arbitration_id=msg.frame_id, is_extended_id=False,
                                       data=msg.encode(random_signals(msg, rng), strict=True)))
     return frames
+
+
+#: what Foxglove's JSON-schema parser (packages/mcap-support/src/parseJsonSchema.ts) accepts as a field type
+FOXGLOVE_FIELD_TYPES = {"boolean", "string", "number", "integer", "object", "array"}
+FOXGLOVE_ITEM_TYPES = {"boolean", "string", "number", "integer", "object"}
+
+
+def foxglove_problems(schema: dict, path: str = "") -> list[str]:
+    """Why Foxglove would refuse ``schema``: it needs an object with ``properties`` whose every field has one
+    type name (no type lists, no null), nested objects with ``properties``, arrays with typed ``items``."""
+    if schema.get("type") != "object" or not isinstance(schema.get("properties"), dict):
+        return [f"{path or 'root'}: not an object with properties"]
+    problems = []
+    for name, field in schema["properties"].items():
+        where = f"{path}.{name}" if path else name
+        kind = field.get("type")
+        if not isinstance(kind, str) or kind not in FOXGLOVE_FIELD_TYPES:
+            problems.append(f"{where}: unsupported type {kind!r}")
+        elif kind == "object":
+            problems += foxglove_problems(field, where)
+        elif kind == "array" and field.get("items", {}).get("type") not in FOXGLOVE_ITEM_TYPES:
+            problems.append(f"{where}: array items of unsupported type")
+    return problems

@@ -15,8 +15,7 @@ from bench.recording import (RAW_TOPIC, TRUTH_TOPIC, FlushPolicy, McapRecorder, 
                              decoded_topic, package_versions, parse_metadata_value, read_frames)
 from plant.errors import BenchError, ParameterError
 
-from recording_traffic import SMALL_DBC, load_small_dbc, mixed_traffic, periodic_traffic
-from test_recording_schemas import foxglove_problems
+from recording_traffic import SMALL_DBC, foxglove_problems, load_small_dbc, mixed_traffic, periodic_traffic
 
 METADATA = {
     "run": {"scenario": "low-adhesion-patch", "seed": 7, "created": "2024-01-01T00:00:00Z"},

@@ -18,32 +18,9 @@ from bench.recording.schemas import (decoded_payload, dumps, frame_from_payload,
                                      truth_payload)
 from plant.errors import ParameterError
 
-from recording_traffic import load_small_dbc, random_signals
+from recording_traffic import foxglove_problems, load_small_dbc, random_signals
 
 RAW_VALIDATOR = jsonschema.Draft202012Validator(raw_frame_schema())
-
-#: what Foxglove's JSON-schema parser (packages/mcap-support/src/parseJsonSchema.ts) accepts as a field type
-FOXGLOVE_FIELD_TYPES = {"boolean", "string", "number", "integer", "object", "array"}
-FOXGLOVE_ITEM_TYPES = {"boolean", "string", "number", "integer", "object"}
-
-
-def foxglove_problems(schema: dict, path: str = "") -> list[str]:
-    """Why Foxglove would refuse ``schema``: it needs an object with ``properties`` whose every field has one
-    type name (no type lists, no null), nested objects with ``properties``, arrays with typed ``items``."""
-    if schema.get("type") != "object" or not isinstance(schema.get("properties"), dict):
-        return [f"{path or 'root'}: not an object with properties"]
-    problems = []
-    for name, field in schema["properties"].items():
-        where = f"{path}.{name}" if path else name
-        kind = field.get("type")
-        if not isinstance(kind, str) or kind not in FOXGLOVE_FIELD_TYPES:
-            problems.append(f"{where}: unsupported type {kind!r}")
-        elif kind == "object":
-            problems += foxglove_problems(field, where)
-        elif kind == "array" and field.get("items", {}).get("type") not in FOXGLOVE_ITEM_TYPES:
-            problems.append(f"{where}: array items of unsupported type")
-    return problems
-
 
 def test_foxglove_problems_sees_what_foxglove_refuses():
     assert foxglove_problems({"type": "object", "properties": {"x": {"type": ["number", "null"]}}})
