@@ -2,7 +2,7 @@
 
 Write with :class:`McapRecorder` (a python-can Listener), read back with :class:`Recording`,
 :func:`read_frames` and :func:`read_messages`; a file whose writer was killed is recovered up to its last
-flush with ``allow_incomplete=True``.
+flush with ``allow_incomplete=True``, and :func:`repair` rewrites it as a finished, indexed file.
 
 Channels: ``/can/raw`` (every frame, lossless), ``/can/<MessageName>`` (decoded signals per DBC message),
 ``/plant/truth`` (plant ground truth). Attachment: the DBC file. Metadata: whatever the caller passes
@@ -28,12 +28,14 @@ from __future__ import annotations
 from .errors import RecordingError
 from .flush import FlushPolicy, log_time_ns
 from .metadata import metadata_record, package_versions, parse_metadata_value
-from .reader import Recording, RecordedFrame, RecordedMessage, read_frames, read_messages
+from .reader import Recording, RecordedFrame, RecordedMessage, Scan, read_frames, read_messages, scan
+from .repair import RepairResult, repair
 from .schemas import RAW_TOPIC, TRUTH_MESSAGES, TRUTH_TOPIC, decoded_topic
 from .writer import McapRecorder, RecorderStats
 
 __all__ = [
     "FlushPolicy", "McapRecorder", "RAW_TOPIC", "RecordedFrame", "RecordedMessage", "RecorderStats",
-    "Recording", "RecordingError", "TRUTH_MESSAGES", "TRUTH_TOPIC", "decoded_topic", "log_time_ns",
-    "metadata_record", "package_versions", "parse_metadata_value", "read_frames", "read_messages",
+    "Recording", "RecordingError", "RepairResult", "Scan", "TRUTH_MESSAGES", "TRUTH_TOPIC", "decoded_topic",
+    "log_time_ns", "metadata_record", "package_versions", "parse_metadata_value", "read_frames", "read_messages",
+    "repair", "scan",
 ]

@@ -18,7 +18,7 @@ from typing import Any
 import can
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.records import Attachment, Channel, Message, Metadata, Schema
+from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
 from .errors import RecordingError
@@ -48,15 +48,55 @@ class RecordedMessage:
 
 
 @dataclass(frozen=True)
-class _Recovered:
-    """Everything a stream read got out of an unfinished file (in file order)."""
+class Scan:
+    """Everything a sequential read got out of a file, up to its first unreadable record (in file order).
 
+    ``error`` says why reading stopped early (empty when the file was read to its end).
+    """
+
+    header: Header | None
     channels: dict[int, Channel]
     schemas: dict[int, Schema]
     messages: list[Message]
     metadata: list[Metadata]
     attachments: list[Attachment]
     error: str
+
+
+def _fail(path: Path, err: BaseException) -> RecordingError:
+    return RecordingError(f"{path}: unreadable MCAP data ({type(err).__name__}: {err})")
+
+
+def scan(path: str | os.PathLike[str]) -> Scan:
+    """Read ``path`` from the start with mcap's stream reader (chunk CRCs checked) up to the first bad record.
+
+    This is how an unfinished file is recovered: every chunk flushed before the writer died is complete. Raises
+    :class:`RecordingError` when nothing at all can be read (not an MCAP file, or empty).
+    """
+    path = Path(path)
+    found = Scan(None, {}, {}, [], [], [], "")
+    header = None
+    error = ""
+    with open(path, "rb") as f:
+        try:
+            for record in StreamReader(f, validate_crcs=True).records:
+                if isinstance(record, Message):
+                    found.messages.append(record)
+                elif isinstance(record, Schema):
+                    found.schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    found.channels[record.id] = record
+                elif isinstance(record, Metadata):
+                    found.metadata.append(record)
+                elif isinstance(record, Attachment):
+                    found.attachments.append(record)
+                elif isinstance(record, Header):
+                    header = record
+        except _READ_ERRORS as err:
+            if not (found.schemas or found.messages or found.metadata or found.attachments):
+                raise _fail(path, err) from err
+            error = f"{type(err).__name__}: {err}"
+    return Scan(header, found.channels, found.schemas, found.messages, found.metadata, found.attachments, error)
 
 
 class Recording:
@@ -79,7 +119,7 @@ class Recording:
 
     def __init__(self, path: str | os.PathLike[str], *, allow_incomplete: bool = False) -> None:
         self.path = Path(path)
-        self._recovered: _Recovered | None = None
+        self._recovered: Scan | None = None
         if not self.path.is_file():
             raise RecordingError(f"{self.path}: no such recording file")
         try:
@@ -94,35 +134,15 @@ class Recording:
             if not allow_incomplete:
                 raise RecordingError(f"{self.path}: not a finished MCAP file ({problem}); it is truncated or "
                                      f"its writer never finished: pass allow_incomplete=True to recover it")
-            self._recovered = self._recover()
+            found = scan(self.path)
+            # log-time order; the sort is stable, so equal times keep file (bus) order
+            self._recovered = Scan(found.header, found.channels, found.schemas,
+                                   sorted(found.messages, key=lambda m: m.log_time), found.metadata,
+                                   found.attachments, found.error)
         self.recovery_error = None if self._recovered is None else self._recovered.error
 
     def _fail(self, err: BaseException) -> RecordingError:
-        return RecordingError(f"{self.path}: unreadable MCAP data ({type(err).__name__}: {err})")
-
-    def _recover(self) -> _Recovered:
-        rec = _Recovered({}, {}, [], [], [], "")
-        error = ""
-        with open(self.path, "rb") as f:
-            records = StreamReader(f, validate_crcs=True).records
-            try:
-                for record in records:
-                    if isinstance(record, Schema):
-                        rec.schemas[record.id] = record
-                    elif isinstance(record, Channel):
-                        rec.channels[record.id] = record
-                    elif isinstance(record, Message):
-                        rec.messages.append(record)
-                    elif isinstance(record, Metadata):
-                        rec.metadata.append(record)
-                    elif isinstance(record, Attachment):
-                        rec.attachments.append(record)
-            except _READ_ERRORS as err:
-                if not rec.schemas and not rec.messages and not rec.metadata and not rec.attachments:
-                    raise self._fail(err) from err
-                error = f"{type(err).__name__}: {err}"
-        rec.messages.sort(key=lambda m: m.log_time)  # stable: equal times keep file (bus) order
-        return _Recovered(rec.channels, rec.schemas, rec.messages, rec.metadata, rec.attachments, error)
+        return _fail(self.path, err)
 
     # -- raw records -----------------------------------------------------------------------------------------
     def _iter(self, topics: Iterable[str] | None) -> Iterator[tuple[Channel, Message]]:

@@ -29,7 +29,14 @@ from .metadata import metadata_record
 from .schemas import (LABELS_KEY, PROTECTION_SIGNALS, RAW_TOPIC, TRUTH_MESSAGES, TRUTH_TOPIC,
                       decoded_message_schema, decoded_topic, dumps, raw_frame_schema, truth_payload, truth_schema)
 
-_COMPRESSIONS = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD, "none": CompressionType.NONE}
+COMPRESSIONS = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD, "none": CompressionType.NONE}
+
+
+def compression_type(name: str) -> CompressionType:
+    """mcap's compression for ``name`` (one of :data:`COMPRESSIONS`), or :class:`RecordingError`."""
+    if name not in COMPRESSIONS:
+        raise RecordingError(f"compression: expected one of {sorted(COMPRESSIONS)}, got {name!r}")
+    return COMPRESSIONS[name]
 DBC_MEDIA_TYPE = "text/x-dbc"
 PROFILE = ""
 
@@ -91,8 +98,7 @@ class McapRecorder(can.Listener):
                  create_time_ns: int = 0, chunk_size: int = 1024 * 1024) -> None:
         if not isinstance(dbc, Database):
             raise RecordingError(f"dbc: expected a cantools Database, got {type(dbc).__name__}")
-        if compression not in _COMPRESSIONS:
-            raise RecordingError(f"compression: expected one of {sorted(_COMPRESSIONS)}, got {compression!r}")
+        kind = compression_type(compression)
         self._name = str(output) if isinstance(output, (str, os.PathLike)) else repr(output)
         attachment = self._dbc_attachment(dbc, dbc_file)
         self._dbc = dbc
@@ -104,7 +110,7 @@ class McapRecorder(can.Listener):
         self._lock = threading.Lock()
         self._stream, self._owns_stream = self._open(output)
         try:
-            self._writer = Writer(self._stream, chunk_size=chunk_size, compression=_COMPRESSIONS[compression])
+            self._writer = Writer(self._stream, chunk_size=chunk_size, compression=kind)
         except McapError as err:
             self._close_stream()
             raise RecordingError(f"{self._name}: {err}") from err

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from mcap.reader import make_reader
 
-from bench.recording import FlushPolicy, McapRecorder, Recording, RecordingError, read_frames
+from bench.recording import FlushPolicy, McapRecorder, Recording, RecordingError, read_frames, repair
 from plant.errors import BenchError
 
 from recording_traffic import SMALL_DBC, load_small_dbc, periodic_traffic
@@ -84,6 +84,20 @@ def test_file_of_a_killed_writer_is_recovered_up_to_the_last_flush(tmp_path, db)
         db.get_message_by_name("WheelSpeed").decode(bytes(f.data))["WheelAngularSpeed"]
         for f in expected if f.arbitration_id == 0x200]
 
+    fixed = tmp_path / "repaired.mcap"
+    result = repair(path, fixed)
+    assert result.messages == sum(recording.topics().values()) and result.stopped_because
+    with open(fixed, "rb") as f:
+        summary = make_reader(f).get_summary()  # finished: summary, indexes and footer are there
+    assert summary is not None and summary.statistics.message_count == result.messages
+    repaired = Recording(fixed)
+    assert repaired.complete
+    assert frame_keys(repaired.frames()) == sent_keys(expected)
+    assert [f.sender for f in repaired.frames()] == [f.sender for f in recording.frames()]
+    assert repaired.metadata() == recording.metadata() and repaired.attachments() == recording.attachments()
+    assert repaired.topics() == recording.topics()
+    assert repaired.schema("/can/raw") == recording.schema("/can/raw")
+
 
 def test_bytes_copied_before_finish_are_recovered(tmp_path, db):
     path = tmp_path / "live.mcap"
@@ -109,6 +123,25 @@ def test_bytes_copied_before_finish_are_recovered(tmp_path, db):
         assert got == sent_keys(frames[:flushed_upto + 1])
     full = frame_keys(read_frames(path))
     assert full == sent_keys(frames)
+
+
+def test_repair_is_deterministic_and_refuses_to_overwrite_its_source(tmp_path, db):
+    path = tmp_path / "live.mcap"
+    with McapRecorder(path, db, flush=FlushPolicy(log_period=0.1)) as rec:
+        for k, frame in enumerate(periodic_traffic(db, np.random.default_rng(14), 0.5, rate_hz=100)):
+            rec.record(frame)
+            if k == 150:
+                (tmp_path / "partial.mcap").write_bytes(path.read_bytes())
+    first, second = tmp_path / "r1.mcap", tmp_path / "r2.mcap"
+    repair(tmp_path / "partial.mcap", first)
+    repair(tmp_path / "partial.mcap", second)
+    assert first.read_bytes() == second.read_bytes()
+    # a finished file repairs to the same content
+    full = tmp_path / "full-repaired.mcap"
+    assert repair(path, full).stopped_because == ""
+    assert frame_keys(read_frames(full)) == frame_keys(read_frames(path))
+    with pytest.raises(RecordingError, match="overwrite"):
+        repair(path, path)
 
 
 @pytest.fixture(scope="module")
