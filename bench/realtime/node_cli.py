@@ -19,16 +19,18 @@ import threading
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable, Iterator, TextIO
 
 import can
 
-from plant.errors import ParameterError, check_positive
+from plant.errors import BenchError, ParameterError, check_positive
 
 from .node_loop import NodeReport, PacedNode, run_paced_node
 
 #: the readiness line a node prints on stdout once its bus is open
 READY = "ready"
+#: the start line a node started with --wait-go reads on stdin: ``go T`` (T in time.perf_counter seconds)
+GO = "go"
 
 
 @dataclass(frozen=True)
@@ -81,6 +83,9 @@ def add_node_arguments(parser: argparse.ArgumentParser, *, period: float) -> Non
     group.add_argument("--duration", type=float, default=None, help="stop after S seconds (default: on a signal)")
     group.add_argument("--period", type=float, default=period, help=f"cycle period [s] (default {period})")
     group.add_argument("--report", type=Path, default=None, help="write the timing and traffic report as JSON")
+    group.add_argument("--wait-go", action="store_true",
+                       help=f"once ready, wait for a line '{GO} T' on stdin and start the cycles at T on "
+                            "time.perf_counter (CLOCK_MONOTONIC): how the launcher starts every node in phase")
 
 
 def bus_config(args: argparse.Namespace) -> BusConfig:
@@ -100,6 +105,18 @@ def stop_on_signals() -> Iterator[Callable[[], bool]]:
             signal.signal(sig, handler)
 
 
+def read_go(stream: TextIO) -> float:
+    """Block until the launcher's ``go T`` line; return ``T`` [s on time.perf_counter]."""
+    line = stream.readline()
+    word, _, value = line.strip().partition(" ")
+    try:
+        if word != GO:
+            raise ValueError(line)
+        return float(value)
+    except ValueError:
+        raise BenchError(f"expected a line '{GO} T' on stdin, got {line!r}") from None
+
+
 def run_node_command(args: argparse.Namespace, *, name: str, make_node: Callable[[], PacedNode],
                      drain_quiet: float | None = None) -> int:
     """Run one node as a command: open the bus, announce readiness, pace, report. Returns the exit code 0.
@@ -117,8 +134,9 @@ def run_node_command(args: argparse.Namespace, *, name: str, make_node: Callable
             bus = config.open()
             try:
                 print(f"{READY} {name}", flush=True)
+                start = read_go(sys.stdin) if args.wait_go else None
                 report = run_paced_node(node, bus, name=name, period=args.period, duration=args.duration,
-                                        should_stop=should_stop, drain_quiet=drain_quiet)
+                                        should_stop=should_stop, drain_quiet=drain_quiet, start=start)
             finally:
                 bus.shutdown()
     finally:

@@ -67,20 +67,28 @@ class NodeReport:
 
 def run_paced_node(node: PacedNode, bus: can.BusABC, *, name: str, period: float, duration: float | None = None,
                    should_stop: Callable[[], bool] = lambda: False, drain_quiet: float | None = None,
-                   clock: Clock = time.perf_counter) -> NodeReport:
+                   start: float | None = None, clock: Clock = time.perf_counter) -> NodeReport:
     """Drive ``node`` on ``bus`` once per ``period`` [s] until ``duration`` [s] or ``should_stop()``.
 
     Frames that arrive while waiting for the next release are handled at once; frames that arrived while the
     cycle ran are drained at the start of the next cycle, before ``tick``. With ``drain_quiet`` [s], after the
     loop stops the node goes on handling frames until the bus has been quiet that long (a recorder's last act,
     so that it records what the other nodes sent before they stopped).
+
+    Time: the node's time is ``clock() - start`` [s] (``start`` on ``clock``, now by default; give nodes in
+    several processes one ``start`` on ``time.perf_counter``, which is CLOCK_MONOTONIC on Linux, and their times
+    agree). ``tick`` gets the nominal release time ``k * period``; every received frame is re-stamped with its
+    arrival on the node's time before ``handle`` (a python-can-remote or virtual bus stamps frames with the
+    sender side's wall clock, which means nothing to the receiver).
     """
     sent: Counter[int] = Counter()
     received: Counter[int] = Counter()
+    t0 = clock() if start is None else float(start)
 
     def take(message: can.Message | None) -> bool:
         if message is None:
             return False
+        message.timestamp = max(0.0, clock() - t0)
         received[message.arbitration_id] += 1
         node.handle(message)
         return True
@@ -96,7 +104,7 @@ def run_paced_node(node: PacedNode, bus: can.BusABC, *, name: str, period: float
             sent[message.arbitration_id] += 1
 
     loop = PacingLoop(period, clock=clock, wait=wait)
-    jitter = loop.run(body, duration=duration, should_stop=should_stop)
+    jitter = loop.run(body, duration=duration, should_stop=should_stop, start=t0)
     if drain_quiet is not None:
         while take(bus.recv(timeout=drain_quiet)):
             pass

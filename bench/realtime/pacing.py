@@ -142,7 +142,7 @@ class PacingLoop:
         check_positive("period", self.period, unit="s")
 
     def run(self, body: Body, *, duration: float | None = None, cycles: int | None = None,
-            should_stop: Callable[[], bool] = lambda: False) -> JitterReport:
+            should_stop: Callable[[], bool] = lambda: False, start: float | None = None) -> JitterReport:
         """Run ``body(k, release)`` each period until a limit is reached.
 
         Parameters
@@ -156,6 +156,10 @@ class PacingLoop:
             Stop after this many releases (run or skipped).
         should_stop : callable () -> bool
             Polled before each wait (a signal handler's flag, for instance).
+        start : float, optional
+            Release time of cycle 0 on ``clock`` [s] (several processes given one start run in phase); now by
+            default. If it has passed, the loop begins at once with the latest release passed (the earlier
+            ones are not counted as skipped: they were never this loop's).
 
         Returns
         -------
@@ -166,8 +170,9 @@ class PacingLoop:
             check_positive("duration", duration, unit="s")
         if cycles is not None and cycles < 1:
             raise ValueError(f"cycles must be >= 1, got {cycles}")
-        t0 = self.clock()
-        k = 0
+        now = self.clock()
+        t0 = now if start is None else float(start)
+        k = max(0, math.floor((now - t0) / self.period))
         while not should_stop():
             if cycles is not None and k >= cycles:
                 break

@@ -19,7 +19,7 @@ from typing import IO
 
 from plant.errors import BenchError
 
-from .node_cli import READY
+from .node_cli import GO, READY
 from .node_loop import NodeReport
 
 
@@ -64,17 +64,27 @@ class NodeProcess:
     def returncode(self) -> int | None:
         return None if self._process is None else self._process.poll()
 
-    def start(self) -> "NodeProcess":
-        """Start the process (it is not on the bus yet: see :meth:`wait_ready`)."""
+    def start(self, *, wait_go: bool = False) -> "NodeProcess":
+        """Start the process (it is not on the bus yet: see :meth:`wait_ready`); with ``wait_go`` its cycles
+        start only at :meth:`go`."""
         if self._process is not None:
             raise BenchError(f"node {self.name} was already started")
         self.workdir.mkdir(parents=True, exist_ok=True)
         self.report_path.unlink(missing_ok=True)
         self._stderr = open(self.log_path, "wb")
         env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-        self._process = subprocess.Popen([*self.argv, "--report", str(self.report_path)], stdin=subprocess.DEVNULL,
+        extra = ["--report", str(self.report_path), *(["--wait-go"] if wait_go else [])]
+        self._process = subprocess.Popen([*self.argv, *extra], stdin=subprocess.PIPE if wait_go else subprocess.DEVNULL,
                                          stdout=subprocess.PIPE, stderr=self._stderr, env=env)
         return self
+
+    def go(self, start: float) -> None:
+        """Tell a node started with ``wait_go`` to release its cycle 0 at ``start`` [s, time.perf_counter]."""
+        process = self._require()
+        if process.stdin is None:
+            raise BenchError(f"node {self.name} was not started with wait_go")
+        process.stdin.write(f"{GO} {start!r}\n".encode())
+        process.stdin.close()
 
     def wait_ready(self, timeout: float) -> None:
         """Block until the node printed its readiness line.

@@ -149,3 +149,18 @@ def test_empty_run_and_bad_input():
         PacingLoop(0.0)
     with pytest.raises(ValueError, match="shapes"):
         jitter_report(np.zeros(3), np.zeros(2), np.zeros(3), period=0.01)
+
+
+def test_a_common_start_in_the_future_or_the_past_keeps_the_phase():
+    clock = FakeClock(start=10.0)
+    ran = []
+    PacingLoop(0.01, clock=clock, wait=clock.wait).run(lambda k, r: ran.append((k, r)), cycles=3, start=10.5)
+    assert [k for k, _ in ran] == [0, 1, 2]
+    assert [r for _, r in ran] == pytest.approx([10.5, 10.51, 10.52])  # waited for the common start
+    clock = FakeClock(start=10.0)
+    ran.clear()
+    report = PacingLoop(0.01, clock=clock, wait=clock.wait).run(lambda k, r: ran.append((k, r)), cycles=40,
+                                                                start=9.7349)
+    # 26.51 periods after the start: the latest release passed (k = 26) runs at once, on the common grid
+    assert ran[0][0] == 26 and ran[0][1] == pytest.approx(9.7349 + 0.26)
+    assert report.skipped == 0 and report.cycles == 14

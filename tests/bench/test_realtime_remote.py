@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import socket
 import sys
+import time
 from pathlib import Path
 
 import can
@@ -58,9 +59,12 @@ def test_two_echo_processes_over_the_remote_bus(remote_server: RemoteServer, tmp
     nodes = [replier, pinger]
     try:
         for node in nodes:
-            node.start()
-        replier.wait_ready(15)
-        pinger.wait_ready(15)
+            node.start(wait_go=True)
+        for node in nodes:
+            node.wait_ready(15)
+        start = time.perf_counter() + 0.05
+        for node in nodes:
+            node.go(start)
         assert pinger.wait(timeout=20) == 0, pinger.log_tail()
         assert replier.stop(timeout=10) == 0, replier.log_tail()
     finally:
@@ -69,7 +73,7 @@ def test_two_echo_processes_over_the_remote_bus(remote_server: RemoteServer, tmp
     # 1.5 s at 10 ms: 150 releases, each run or skipped
     assert ping.jitter.cycles + ping.jitter.skipped == 150
     assert ping.sent == {PING: ping.jitter.cycles}
-    # the replier started before the pinger was ready and drained after it stopped: it saw every ping ...
+    # both were on the bus before either began; the replier drained after the pinger stopped: it saw every ping
     assert reply.received == ping.sent
     assert reply.sent == {REPLY: ping.sent[PING]}
     # ... and the pinger, draining until quiet, saw every reply
