@@ -36,7 +36,7 @@ scaled in proportion (thermal laws, so the relative fall of μ with temperature 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import cached_property, lru_cache, partial
 from typing import Mapping, NamedTuple
 
@@ -197,6 +197,14 @@ class DriveParams:
     @cached_property
     def _rail_resolver(self):
         return lru_cache(maxsize=32)(partial(_rail_params, self))
+
+    def __getstate__(self) -> dict[str, object]:
+        """Pickle the fields only (spawned processes): the cached derived values are recomputed there."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        for name, value in state.items():
+            object.__setattr__(self, name, value)
 
 
 def _rail_params(p: DriveParams, friction: float, roughness: float) -> tuple[tuple[str, float], ...]:

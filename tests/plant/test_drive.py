@@ -234,3 +234,11 @@ def test_creep_curve_table_matches_the_law(xi, speed, theta_b):
     assert force / p.wheel_load == pytest.approx(float(exact.fx[0]) / p.wheel_load, abs=1e-3)
     assert mu == pytest.approx(float(exact.mu[0]), abs=2e-4)
     assert temp == pytest.approx(float(exact.temperature_rise[0]), rel=2e-3, abs=0.05)
+
+
+def test_params_pickle_after_use_for_spawned_processes():
+    import pickle
+    p = DriveParams()
+    Drive(p).step(1000.0, DT)                            # fills the cached contact, law and resolver
+    q = pickle.loads(pickle.dumps(p))
+    assert q == p and q.rail_params(0.3, 0.3) == p.rail_params(0.3, 0.3)
