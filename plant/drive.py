@@ -29,6 +29,12 @@ Equations (per axle, two wheels of creep force F each, creepage ξ, DriveParams 
     dθ_b/dt = heating(θ_b, P, v)        P = 2 F (ω R − v), both wheels (plant.heating)
     ds/dt  = v
 
+Pure core and thin shell: :func:`drive_rhs` / :func:`drive_output` (python-control's convention, for
+solve_ivp or ``control.nlsys``) and :func:`step` (fixed step, linearly implicit, one law call per step) are
+pure; :class:`Drive` holds the state and a creep-curve table (:func:`plant.peak.creep_curve`) so that a
+1 ms step costs ~20 µs instead of a law call (~1-2 ms for ``she-thermal``). The grade is part of the rail
+input (it arrives in ``RailCondition``), not of the parameters.
+
 The rail friction level sets the law's friction parameter: ``mu`` (constant-μ laws), ``mu_ref`` with ``dmu``
 scaled in proportion (thermal laws, so the relative fall of μ with temperature is kept), or ``mu0``
 (Polach). The roughness factor sets ``k_slope`` where the law has it.
