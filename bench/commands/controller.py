@@ -1,0 +1,24 @@
+"""``bench controller``: the slip controller alone, as one real-time node on a CAN bus."""
+from __future__ import annotations
+
+import argparse
+
+#: the controller's cycle [s]: the TractionCommand cycle of the DBC
+CONTROLLER_PERIOD = 5e-3
+
+
+def add_subparser(subparsers: argparse._SubParsersAction) -> None:
+    from ..realtime.bench_nodes import add_node_command
+
+    add_node_command(
+        subparsers, "controller", period=CONTROLLER_PERIOD, func=run,
+        help="run the slip controller as one real-time node on a CAN bus",
+        description="Run the controller paced by the wall clock on any python-can interface (see bench plant). "
+                    "The scenario only calibrates the controller for its vehicle. Stops after --duration or on "
+                    "SIGINT/SIGTERM and prints its cycle jitter.")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..realtime.bench_nodes import controller_group, run_bench_node
+
+    return run_bench_node(args, name="controller", build=lambda s, codec: controller_group(s, codec=codec))

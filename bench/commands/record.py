@@ -1,0 +1,35 @@
+"""``bench record --out DIR``: record every frame of a CAN bus to MCAP, as one real-time node."""
+from __future__ import annotations
+
+import argparse
+import datetime
+from pathlib import Path
+
+#: the recorder's cycle [s] (frames are handled as they arrive; the cycle only paces the loop)
+RECORDER_PERIOD = 10e-3
+#: after a stop signal the recorder goes on until the bus has been quiet this long [s]
+DRAIN_QUIET = 0.3
+
+
+def add_subparser(subparsers: argparse._SubParsersAction) -> None:
+    from ..realtime.bench_nodes import add_node_command
+
+    p = add_node_command(
+        subparsers, "record", period=RECORDER_PERIOD, func=run,
+        help="record every frame of a CAN bus to an MCAP file (real-time node)",
+        description="Record every frame of the bus to DIR/NAME (MCAP), with the run's metadata (scenario, seed, "
+                    "creep law, versions). Stops after --duration or on SIGINT/SIGTERM; then records until the "
+                    f"bus has been quiet {DRAIN_QUIET} s and finishes the file. Frame times are seconds since the "
+                    "recorder's start (or the common start given with --wait-go).")
+    p.add_argument("--out", type=Path, default=Path("logs"), metavar="DIR", help="output directory (logs/)")
+    p.add_argument("--name", default=None, help="file name (default <date>-<scenario>-realtime.mcap)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..realtime.bench_nodes import recorder_group, run_bench_node, scenario_from_args
+
+    date = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")  # wall clock in the file NAME only
+    path = Path(args.out) / (args.name or f"{date}-{scenario_from_args(args).name}-realtime.mcap")
+    print(f"recording {path}", flush=True)
+    return run_bench_node(args, name="recorder", drain_quiet=DRAIN_QUIET, build=lambda s, codec: recorder_group(
+        s, codec=codec, path=path, seed=args.seed, dbc_file=args.dbc, period=args.period))
