@@ -31,8 +31,9 @@ from plant.errors import BenchError
 from .errors import LogError
 
 MCAP_SUFFIX = ".mcap"
-#: what python-can's text and binary log readers raise on damaged or foreign content
-_PARSE_ERRORS = (ValueError, TypeError, KeyError, IndexError, AttributeError, struct.error, EOFError,
+#: what python-can's log readers and mcap raise on damaged or foreign content (MemoryError, OverflowError: a
+#: damaged length field asking for a record larger than memory)
+_PARSE_ERRORS = (MemoryError, OverflowError, ValueError, TypeError, KeyError, IndexError, AttributeError, struct.error, EOFError,
                  UnicodeError, binascii.Error, zlib.error, BLFParseError, can.CanError)
 
 

@@ -37,8 +37,10 @@ class RecoverResult:
         return (self.last_ns - self.first_ns) / 1e9
 
     def format(self) -> str:
-        state = "the source was already finished" if self.source_complete else \
-            f"reading stopped at: {self.stop_reason or 'the end of the file'}"
+        if self.stop_reason:
+            state = f"reading stopped at: {self.stop_reason}"
+        else:
+            state = "the source was already finished" if self.source_complete else "read to the end of the file"
         return (f"{self.source} -> {self.output}: recovered {self.frames} frames ({self.messages} messages on all "
                 f"channels), t = {self.first_ns / 1e9:.6f} .. {self.last_ns / 1e9:.6f} s ({self.span_s:.6f} s); "
                 f"{state}")
@@ -58,11 +60,14 @@ def recover(source: str | os.PathLike[str], output: str | os.PathLike[str]) -> R
         raise LogError(f"{source}: no such recording file")
     if output.exists() and output.resolve() == source.resolve():
         raise LogError(f"{output}: the output is the input file; write the recovered file elsewhere")
-    complete = Recording(source, allow_incomplete=True).complete
     with atomic_output(output) as tmp:
-        repaired = repair(source, tmp)
-        finished = Recording(tmp)  # the copy must be a finished file the indexed reader opens
-        times = [frame.log_time_ns for frame in finished.frames()]
+        try:
+            complete = Recording(source, allow_incomplete=True).complete
+            repaired = repair(source, tmp)
+            finished = Recording(tmp)  # the copy must be a finished file the indexed reader opens
+            times = [frame.log_time_ns for frame in finished.frames()]
+        except (MemoryError, OverflowError) as err:  # a damaged length field asking for more than memory
+            raise LogError(f"{source}: damaged MCAP data ({type(err).__name__}: {err})") from err
         if not times:
             raise LogError(f"{source}: no CAN frame on {RAW_TOPIC} could be recovered"
                            + (f" (reading stopped at: {repaired.stopped_because})" if repaired.stopped_because
