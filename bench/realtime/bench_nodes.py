@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import argparse
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
@@ -45,6 +46,11 @@ class NodeGroup:
                         other.handle(frame)
             out.extend(frames)
         return out
+
+    @property
+    def bad(self) -> Counter[str]:
+        """Frames the nodes discarded, per reason (their ``stats.bad`` summed)."""
+        return sum((node.stats.bad for node in self.nodes), Counter())
 
     def close(self) -> None:
         for node in self.nodes:

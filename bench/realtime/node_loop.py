@@ -39,30 +39,35 @@ class NodeReport:
         Pacing statistics of the node's loop.
     sent, received : dict[int, int]
         Frames sent / received per arbitration ID.
+    bad : dict[str, int]
+        Received frames the node discarded, per reason (CRC, alive counter...), for nodes that say (a ``bad``
+        mapping attribute).
     """
 
     node: str
     jitter: JitterReport
     sent: dict[int, int] = field(default_factory=dict)
     received: dict[int, int] = field(default_factory=dict)
+    bad: dict[str, int] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-serialisable form (IDs as decimal strings: JSON keys are strings)."""
         return {"node": self.node, "jitter": self.jitter.to_dict(),
                 "sent": {str(k): v for k, v in sorted(self.sent.items())},
-                "received": {str(k): v for k, v in sorted(self.received.items())}}
+                "received": {str(k): v for k, v in sorted(self.received.items())}, "bad": dict(self.bad)}
 
     @classmethod
     def from_dict(cls, data: dict) -> "NodeReport":
         """Inverse of :meth:`to_dict`."""
         return cls(node=data["node"], jitter=JitterReport.from_dict(data["jitter"]),
                    sent={int(k): int(v) for k, v in data["sent"].items()},
-                   received={int(k): int(v) for k, v in data["received"].items()})
+                   received={int(k): int(v) for k, v in data["received"].items()},
+                   bad={str(k): int(v) for k, v in data.get("bad", {}).items()})
 
     def summary(self) -> str:
         """One line: node, jitter summary, frame totals."""
         return (f"{self.node}: {self.jitter.summary()}; sent {sum(self.sent.values())} frames, "
-                f"received {sum(self.received.values())}")
+                f"received {sum(self.received.values())}" + (f", discarded {self.bad}" if self.bad else ""))
 
 
 def run_paced_node(node: PacedNode, bus: can.BusABC, *, name: str, period: float, duration: float | None = None,
@@ -108,5 +113,6 @@ def run_paced_node(node: PacedNode, bus: can.BusABC, *, name: str, period: float
     if drain_quiet is not None:
         while take(bus.recv(timeout=drain_quiet)):
             pass
-    return NodeReport(node=name, jitter=jitter, sent=dict(sent), received=dict(received))
+    bad = {str(k): int(v) for k, v in getattr(node, "bad", {}).items() if v}
+    return NodeReport(node=name, jitter=jitter, sent=dict(sent), received=dict(received), bad=bad)
 

@@ -68,6 +68,8 @@ def test_the_traffic_follows_the_dbc_cycle_times(realtime_run):
         sent = realtime_run.sent[ids[name]]
         assert 0 <= sent - receiver.received[ids[name]] <= 1, name
     assert ids["PlantTruth"] not in controller.sent
+    # the E2E checks (CRC, alive counter) passed on every frame the nodes consumed
+    assert plant.bad == {} and controller.bad == {}
 
 
 def test_jitter_is_reported_per_node_and_recording_times_are_on_the_common_clock(realtime_run):
