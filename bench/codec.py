@@ -21,13 +21,15 @@ from __future__ import annotations
 
 import collections
 import enum
+import math
+from copy import deepcopy
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
 import can
 from cantools.autosar.end_to_end import compute_profile2_crc
-from cantools.database.can import Database, Message
+from cantools.database.can import Database, Message, Signal
 
 from plant.errors import BenchError, ParameterError
 
@@ -80,14 +82,115 @@ class DecodedFrame:
     timestamp: float
 
 
+class BusFrame(can.Message):
+    """A :class:`can.Message` whose deep copy is cheap: what :meth:`Codec.message` returns.
+
+    python-can's ``virtual`` bus deep-copies every frame once per receiver; the stock
+    :meth:`can.Message.__deepcopy__` runs the byte array through :func:`copy.deepcopy` (about 10 us). The copy
+    made here is a plain :class:`can.Message` with every field equal and its own copy of the data bytes.
+    """
+
+    __slots__ = ()
+
+    def __deepcopy__(self, memo: dict[int, object] | None) -> can.Message:
+        copy = object.__new__(can.Message)  # every slot set below, as can.Message.__init__(check=False) would
+        copy.timestamp = self.timestamp
+        copy.arbitration_id = self.arbitration_id
+        copy.is_extended_id = self.is_extended_id
+        copy.is_remote_frame = self.is_remote_frame
+        copy.is_error_frame = self.is_error_frame
+        channel = self.channel
+        copy.channel = channel if isinstance(channel, (str, int, type(None))) else deepcopy(channel, memo)
+        copy.dlc = self.dlc
+        copy.data = bytearray(self.data)
+        copy.is_fd = self.is_fd
+        copy.is_rx = self.is_rx
+        copy.bitrate_switch = self.bitrate_switch
+        copy.error_state_indicator = self.error_state_indicator
+        return copy
+
+
+@dataclass(frozen=True, slots=True)
+class _SignalRange:
+    """Strict-encode check of one application signal: the DBC's [minimum, maximum] with cantools' tolerance
+    (``abs(scale) * 1e-6``), and for an enum its labels and raw values (a raw value of the value table passes
+    even outside the range, as in cantools)."""
+
+    signal: Signal
+    low: float
+    high: float
+    labels: Mapping[str, int]
+    raw_choices: frozenset[int]
+
+    @classmethod
+    def of(cls, signal: Signal) -> _SignalRange:
+        tol = abs(signal.conversion.scale) * 1e-6
+        low = -math.inf if signal.minimum is None else signal.minimum - tol
+        high = math.inf if signal.maximum is None else signal.maximum + tol
+        choices = signal.choices or {}
+        return cls(signal, low, high, {str(label): int(raw) for raw, label in choices.items()},
+                   frozenset(int(raw) for raw in choices))
+
+    def describe(self) -> str:
+        s = self.signal
+        unit = f" {s.unit}" if s.unit else ""
+        return f"[{s.minimum}, {s.maximum}]{unit}"
+
+
 @dataclass(frozen=True, slots=True)
 class _Spec:
     message: Message
     data_id: int
+    ranges: tuple[_SignalRange, ...]
+
+    @classmethod
+    def of(cls, message: Message) -> _Spec:
+        return cls(message, e2e_data_id(message),
+                   tuple(_SignalRange.of(s) for s in message.signals if s.name not in E2E_LAYOUT))
 
     @property
     def length(self) -> int:
         return self.message.length
+
+    def checked(self, signals: Mapping[str, SignalValue | str], counter: int) -> dict[str, SignalValue]:
+        """The signals with enum labels as numbers, CRC = 0 and ``counter``: cantools' strict checks (every
+        signal given, no unknown one, each within its range or a value of its table), done once here so that
+        cantools can encode with ``strict=False``. Raises ParameterError naming the signal, value and range."""
+        name = self.message.name
+        data: dict[str, SignalValue] = {"CRC": 0, "Counter": counter}
+        for r in self.ranges:
+            sig = r.signal.name
+            try:
+                value = signals[sig]
+            except KeyError:
+                raise ParameterError(f"{name}: cannot encode: signal {sig} missing "
+                                     f"(expected {', '.join(x.signal.name for x in self.ranges)})") from None
+            if isinstance(value, str):
+                number = r.labels.get(value)
+                if number is None:
+                    raise ParameterError(f"{name}: cannot encode: signal {sig} = {value!r} is not a label of its "
+                                         f"value table ({', '.join(r.labels) or 'none'})")
+                data[sig] = number
+                continue
+            try:
+                inside = r.low <= value <= r.high
+            except TypeError:
+                raise ParameterError(f"{name}: cannot encode: signal {sig} = {value!r} is not a number") from None
+            if not inside and not (r.raw_choices and _raw_in(r, value)):
+                raise ParameterError(f"{name}: cannot encode: signal {sig} = {value!r} outside {r.describe()}")
+            data[sig] = value
+        if len(signals) != len(self.ranges):
+            known = {r.signal.name for r in self.ranges}
+            unknown = sorted(str(k) for k in signals if k not in known)
+            raise ParameterError(f"{name}: cannot encode: unknown signals {', '.join(unknown)}")
+        return data
+
+
+def _raw_in(r: _SignalRange, value: SignalValue) -> bool:
+    try:
+        return r.signal.conversion.numeric_scaled_to_raw(value) in r.raw_choices
+    except (TypeError, ValueError, OverflowError):
+        return False
 
 
 def protect(payload: bytes | bytearray, data_id: int) -> bytes:
@@ -118,13 +221,17 @@ class Codec:
 
     #: entries of the CRC memo before it is emptied (bounds memory; a memo only, results never depend on it)
     CRC_MEMO_SIZE = 4096
+    #: entries of the decode memo (the frames of the last moments: every receiver of a frame decodes the same
+    #: bytes, the memo lets a codec shared by the receivers of a process decode them once)
+    DECODE_MEMO_SIZE = 256
 
     def __init__(self, database: Database) -> None:
         self._database = database
         # (data_id, bytes 1..n-1) -> CRC: the same bytes are encoded by one node and checked by every receiver,
         # so a codec shared by the nodes of a process computes each CRC once (cantools' CRC is bitwise Python)
         self._crc_memo: dict[tuple[int, bytes], int] = {}
-        self._by_name = {m.name: _Spec(m, e2e_data_id(m)) for m in database.messages}
+        self._decode_memo: dict[tuple[int, bytes], tuple[dict[str, SignalValue], int, int, bool]] = {}
+        self._by_name = {m.name: _Spec.of(m) for m in database.messages}
         self._by_id = {s.message.frame_id: s for s in self._by_name.values() if not s.message.is_extended_frame}
 
     @classmethod
@@ -159,8 +266,10 @@ class Codec:
             Message name.
         signals
             Every application signal of the message (not CRC nor Counter), physical values in the DBC's units;
-            enums as integers or as their labels. cantools encodes strictly: a missing signal or a value outside
-            the DBC's [min, max] is refused.
+            enums as integers or as their labels. Encoding is strict: a missing or unknown signal, or a value
+            outside the DBC's [min, max] (cantools' tolerance; an enum's table values always pass), is refused.
+            The checks are done once by the codec, then cantools encodes with ``strict=False`` (the strict
+            encode repeats them per signal through slower generic code).
         counter
             Alive counter, 0..15 (see :class:`AliveCounters`).
 
@@ -175,11 +284,9 @@ class Codec:
         given = [s for s in E2E_SIGNALS if s in signals]
         if given:
             raise ParameterError(f"{name}: {', '.join(given)} are set by the codec, do not pass them in signals")
-        data = dict(signals)
-        data["CRC"] = 0
-        data["Counter"] = counter
+        data = spec.checked(signals, counter)
         try:
-            payload = spec.message.encode(data, scaling=True, padding=False, strict=True)
+            payload = spec.message.encode(data, scaling=True, padding=False, strict=False)
         except Exception as err:  # cantools' EncodeError, and ValueError/TypeError for NaN or non-numbers
             raise ParameterError(f"{name}: cannot encode: {' '.join(str(err).split())}") from err
         out = bytearray(payload)
@@ -188,9 +295,10 @@ class Codec:
 
     def message(self, name: str, signals: Mapping[str, SignalValue | str], *, counter: int,
                 timestamp: float = 0.0, channel: str | int | None = None) -> can.Message:
-        """Encode message ``name`` (see :meth:`encode`) as a classic-CAN :class:`can.Message` stamped ``timestamp`` [s]."""
+        """Encode message ``name`` (see :meth:`encode`) as a classic-CAN :class:`can.Message` (a
+        :class:`BusFrame`) stamped ``timestamp`` [s]."""
         data = self.encode(name, signals, counter=counter)
-        return can.Message(timestamp=timestamp, arbitration_id=self._by_name[name].message.frame_id,
+        return BusFrame(timestamp=timestamp, arbitration_id=self._by_name[name].message.frame_id,
                            is_extended_id=False, dlc=len(data), data=data, channel=channel, check=True)
 
     def decode(self, msg: can.Message) -> DecodedFrame:
@@ -219,14 +327,21 @@ class Codec:
             raise FrameError(f"{message.name} (0x{frame_id:X}): expected {message.length} data bytes, "
                              f"got {len(data)}")
         data = bytes(data)
-        try:
-            values = message.decode(data, decode_choices=False, scaling=True)
-        except Exception as err:  # cantools' DecodeError
-            raise FrameError(f"{message.name} (0x{frame_id:X}): cannot decode: {err}") from err
-        crc = int(values.pop("CRC"))
-        counter = int(values.pop("Counter"))
-        return DecodedFrame(name=message.name, frame_id=frame_id, signals=values, counter=counter, crc=crc,
-                            crc_ok=crc == self._crc(data, spec.data_id), timestamp=float(timestamp))
+        key = (frame_id, data)
+        memo = self._decode_memo.get(key)
+        if memo is None:
+            try:
+                values = message.decode(data, decode_choices=False, scaling=True)
+            except Exception as err:  # cantools' DecodeError
+                raise FrameError(f"{message.name} (0x{frame_id:X}): cannot decode: {err}") from err
+            crc = int(values.pop("CRC"))
+            counter = int(values.pop("Counter"))
+            if len(self._decode_memo) >= self.DECODE_MEMO_SIZE:
+                self._decode_memo.clear()
+            memo = self._decode_memo[key] = (values, counter, crc, crc == self._crc(data, spec.data_id))
+        values, counter, crc, crc_ok = memo
+        return DecodedFrame(name=message.name, frame_id=frame_id, signals=dict(values), counter=counter, crc=crc,
+                            crc_ok=crc_ok, timestamp=float(timestamp))
 
     def _crc(self, payload: bytes | bytearray, data_id: int) -> int:
         key = (data_id, bytes(payload[1:]))
