@@ -11,6 +11,13 @@ Public methods do the generic work and call private hooks for the specific (DESI
   step) and the periodic transmission of each cyclic message at its DBC ``GenMsgCycleTime`` -- and returns the
   frames to transmit, encoded with alive counter and CRC.
 
+Supervision (fail-safe): every consumed message with a ``GenMsgCycleTime`` is supervised with a timeout of
+``timeout_factor`` (3 by default) times its cycle time. :meth:`Node.fresh` says whether a good frame of it
+arrived within that time; the fresh -> stale transitions are counted in ``stats.timeouts`` and announced to
+:meth:`Node._on_timeout`, the return of frames to :meth:`Node._on_recover` (checked at every :meth:`advance`
+and every good frame). Subclasses decide the safe reaction (the plant drops its torque, the controller holds
+torque down).
+
 A node holds no reference to any other node and no bus: whoever runs it moves frames between ``advance`` and
 ``handle``. Times are integer nanoseconds of the runner's clock (simulated in lockstep).
 """
@@ -22,11 +29,14 @@ from typing import Callable, Iterable, Mapping, Sequence
 
 import can
 
-from plant.errors import ParameterError
+from plant.errors import ParameterError, check_positive, check_range
 
 from ..clock import NS_PER_S, EventQueue, PeriodicTimer, to_ns
 from ..codec import AliveCounters, Codec, FrameError, ReceiveChecker
 from ..dbc import cycle_time_s
+
+#: default supervision timeout in multiples of a message's cycle time
+DEFAULT_TIMEOUT_FACTOR = 3.0
 
 
 @dataclass
@@ -36,6 +46,8 @@ class NodeStats:
     sent: Counter[str] = field(default_factory=Counter)
     received: Counter[str] = field(default_factory=Counter)
     bad: Counter[str] = field(default_factory=Counter)
+    #: fresh -> stale transitions of supervised consumed messages, per message name
+    timeouts: Counter[str] = field(default_factory=Counter)
 
     @property
     def bad_total(self) -> int:
@@ -56,10 +68,12 @@ class Node:
         :meth:`_signals`.
     consumes : sequence of str
         Messages this node takes from the bus; others are ignored by :meth:`handle` (not counted as bad).
+    timeout_factor : float
+        Supervision timeout of each consumed cyclic message, in multiples of its ``GenMsgCycleTime`` (> 1).
     """
 
     def __init__(self, name: str, *, codec: Codec, cyclic: Sequence[str] = (),
-                 consumes: Sequence[str] = ()) -> None:
+                 consumes: Sequence[str] = (), timeout_factor: float = DEFAULT_TIMEOUT_FACTOR) -> None:
         self.name = name
         self.codec = codec
         self.stats = NodeStats()
@@ -74,7 +88,49 @@ class Node:
         for msg_name in consumes:
             self._consumed[db.get_message_by_name(msg_name).frame_id] = msg_name
         self.checker = ReceiveChecker()
+        check_range("timeout_factor", timeout_factor, 1.0, 1000.0, low_inclusive=False)
+        self.timeout_factor = float(timeout_factor)
+        #: supervised message -> timeout [ns]; last good frame [ns]; whether it was fresh at the last check
+        self._timeout_ns: dict[str, int] = {}
+        self._last_rx_ns: dict[str, int] = {}
+        self._fresh_state: dict[str, bool] = {}
+        for msg_name in consumes:
+            cycle = cycle_time_s(db.get_message_by_name(msg_name))
+            if cycle is not None:
+                self.supervise(msg_name, timeout_factor * cycle)
         self._send_cyclic(*cyclic)
+
+    # -- supervision -----------------------------------------------------------------------------------
+    def supervise(self, msg_name: str, timeout_s: float) -> None:
+        """Supervise the consumed message ``msg_name`` with a timeout of ``timeout_s`` [s] (replaces the
+        default ``timeout_factor`` x cycle time)."""
+        if msg_name not in self._consumed.values():
+            raise ParameterError(f"supervise: {msg_name!r} is not consumed by {self.name} "
+                                 f"(consumed: {sorted(self._consumed.values())})")
+        check_positive("timeout_s", timeout_s, unit="s")
+        self._timeout_ns[msg_name] = to_ns(timeout_s)
+        self._fresh_state.setdefault(msg_name, False)
+
+    def timeout_s(self, msg_name: str) -> float:
+        """Supervision timeout of ``msg_name`` [s]."""
+        return self._timeout_ns[msg_name] / NS_PER_S
+
+    def fresh(self, msg_name: str, now_ns: int) -> bool:
+        """Whether a good frame of the supervised ``msg_name`` arrived at most its timeout before ``now_ns``
+        (False before the first one)."""
+        last = self._last_rx_ns.get(msg_name)
+        return last is not None and now_ns - last <= self._timeout_ns[msg_name]
+
+    def last_received_ns(self, msg_name: str) -> int | None:
+        """Arrival of the last good frame of ``msg_name`` [ns], None before the first."""
+        return self._last_rx_ns.get(msg_name)
+
+    def _supervise(self, now_ns: int) -> None:
+        for msg_name, was_fresh in self._fresh_state.items():
+            if was_fresh and not self.fresh(msg_name, now_ns):
+                self._fresh_state[msg_name] = False
+                self.stats.timeouts[msg_name] += 1
+                self._on_timeout(msg_name, now_ns)
 
     # -- scheduling ------------------------------------------------------------------------------------
     def _send_cyclic(self, *names: str) -> None:
@@ -123,6 +179,7 @@ class Node:
         if not self._started:
             self.start(now_ns)
         self._now_ns = now_ns
+        self._supervise(now_ns)
         for callback in self._oneshots.pop_due(now_ns):
             callback(now_ns)
         for timer, callback in self._timers:
@@ -160,12 +217,25 @@ class Node:
             self.stats.bad[verdict.status.value] += 1
             return False
         self.stats.received[msg_name] += 1
-        self._on_frame(msg_name, decoded.signals, to_ns(frame.timestamp))
+        t_ns = to_ns(frame.timestamp)
+        if msg_name in self._timeout_ns:
+            self._last_rx_ns[msg_name] = t_ns
+            if not self._fresh_state[msg_name]:
+                self._fresh_state[msg_name] = True
+                self._on_recover(msg_name, t_ns)
+        self._on_frame(msg_name, decoded.signals, t_ns)
         return True
 
     # -- hooks -----------------------------------------------------------------------------------------
     def _on_start(self, now_ns: int) -> None:
         """Hook: the node starts at ``now_ns``."""
+
+    def _on_timeout(self, msg_name: str, now_ns: int) -> None:
+        """Hook: the supervised ``msg_name`` went stale (no good frame for its timeout) at ``now_ns``."""
+
+    def _on_recover(self, msg_name: str, t_ns: int) -> None:
+        """Hook: a good frame of the supervised ``msg_name`` arrived at ``t_ns`` while it was stale (or for
+        the first time)."""
 
     def _observe(self, frame: can.Message) -> None:
         """Hook: every frame received, before any check (the recorder writes it here)."""

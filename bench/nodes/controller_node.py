@@ -1,21 +1,30 @@
 """The controller node: measurements in, ``TractionCommand`` and ``AdhesionEstimate`` out.
 
-It consumes ``DriverDemand``, ``WheelSpeed``, ``MotorFeedback`` and ``VehicleSpeed`` (never ``PlantTruth*``),
-runs the constant-creepage PI of :mod:`controller.creep_pi` limited to the driver's demand at every
-``TractionCommand`` cycle, and reports a force-balance adhesion estimate. If the wheel speed or ground speed
-stops arriving for ``timeout`` seconds the node commands zero torque (Mode SafeHold, ControllerState
-SensorTimeout) until fresh measurements arrive.
+It consumes ``DriverDemand``, ``WheelSpeed``, ``MotorFeedback`` and ``VehicleSpeed`` and, at every
+``TractionCommand`` cycle (5 ms), steps a slip controller from the registry of :mod:`controller.baselines`
+(``peak-seeking`` by default: :class:`controller.slip_controller.SlipController`) with the frames that arrived
+since the last step (``None`` for a missing or late one: the Kalman filter then runs predict-only) and the
+driver's demand (``TractionDemand`` [%] times the controller's ``max_torque``). It sends the torque request in
+``TractionCommand`` (Mode Traction when the demand limits, SlipReduction when the slip loop does, SafeHold in
+SensorTimeout) and the estimates in ``AdhesionEstimate``. It never reads ``PlantTruth``; only the ``oracle``
+baseline also consumes ``PlantTruthPeak`` (the true peak creepage as its set point -- the bench-only upper
+bound, which no real controller can have). Fail-safe: every consumed message is
+supervised (base :class:`~bench.nodes.base.Node`: ``timeout_factor`` x its cycle time, or ``timeout``); while
+any of them is stale the node commands zero torque (Mode SafeHold, ControllerState SensorTimeout), resets the
+PI and runs its estimator predict-only (:meth:`ControllerNode._predict_only`: the force-balance estimate is
+held, no measurement enters it) until every input is fresh again.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Any, Mapping
 
-from controller.creep_pi import CreepPI, CreepPIParams, force_balance_mu, measured_creepage
-from plant.errors import check_positive
+from controller.baselines import ControllerSpec, get_controller
+from controller.creep_pi import CreepPIParams
+from controller.params import WheelsetModel
+from controller.slip_controller import ControllerInputs, ControllerOutputs, Mode
+from plant.errors import ParameterError, check_positive
 
-from ..clock import NS_PER_S, to_ns
 from ..codec import Codec
 from ..dbc import cycle_time_s
 from .base import Node
@@ -23,6 +32,8 @@ from .base import Node
 # value tables of the DBC (can_dbc/README.md)
 MODE_TRACTION, MODE_SLIP_REDUCTION, MODE_SAFE_HOLD = 1, 2, 3
 STATE_INIT, STATE_ADHESION, STATE_SENSOR_TIMEOUT = 0, 1, 4
+#: consumed messages, all supervised
+INPUTS = ("DriverDemand", "WheelSpeed", "MotorFeedback", "VehicleSpeed")
 
 
 @dataclass(frozen=True)
@@ -37,103 +48,131 @@ class ControllerConfig:
         Axle-referred inertia for the force balance [kg m^2].
     normal_load : float
         Axle normal load, both wheels [N].
-    timeout : float
-        Sensor timeout [s].
+    timeout : float, optional
+        Timeout of every consumed message [s]; default ``timeout_factor`` x each message's cycle time.
+    timeout_factor : float
+        Supervision timeout in multiples of the cycle time (when ``timeout`` is None).
     estimate_filter : float
-        Time constant of the low-pass on the adhesion estimate [s].
+        Time constant of the low-pass on the adhesion estimate [s] (unused since the Kalman filter; kept
+        for callers that set it).
     """
 
     pi: CreepPIParams = field(default_factory=CreepPIParams)
     inertia: float = 1000.0
     normal_load: float = 210_000.0
-    timeout: float = 0.05
+    timeout: float | None = None
+    timeout_factor: float = 3.0
     estimate_filter: float = 0.05
 
     def __post_init__(self) -> None:
         check_positive("inertia", self.inertia, unit="kg m^2")
         check_positive("normal_load", self.normal_load, unit="N")
-        check_positive("timeout", self.timeout, unit="s")
+        if self.timeout is not None:
+            check_positive("timeout", self.timeout, unit="s")
         check_positive("estimate_filter", self.estimate_filter, unit="s")
 
 
 class ControllerNode(Node):
-    """Constant-creepage traction controller on the bus."""
+    """A registered slip controller on the bus (module docstring).
+
+    Parameters
+    ----------
+    config : ControllerConfig
+        Supervision timeouts and the calibration used when ``controller_params`` is None (wheel radius,
+        v_reg and torque at 100 % demand from ``config.pi``, inertia, axle load).
+    codec : bench.codec.Codec
+    controller : str
+        Registered controller name (:func:`controller.baselines.list_controllers`).
+    controller_params : optional
+        The controller's parameters (its spec's ``params_class``, e.g. from a JSON file); default: the
+        controller's defaults calibrated with ``config``.
+    """
 
     def __init__(self, config: ControllerConfig = ControllerConfig(), *, codec: Codec,
-                 name: str = "Controller") -> None:
+                 name: str = "Controller", controller: str = "peak-seeking",
+                 controller_params: Any = None) -> None:
+        spec: ControllerSpec = get_controller(controller)
+        consumes = INPUTS + (("PlantTruthPeak",) if spec.reads_truth_peak else ())
         super().__init__(name, codec=codec, cyclic=("TractionCommand", "AdhesionEstimate"),
-                         consumes=("DriverDemand", "WheelSpeed", "MotorFeedback", "VehicleSpeed"))
+                         consumes=consumes, timeout_factor=config.timeout_factor)
+        if config.timeout is not None:
+            for msg_name in INPUTS:
+                self.supervise(msg_name, config.timeout)
         self.config = config
-        self.pi = CreepPI(config.pi)
+        self.spec = spec
+        if controller_params is None:
+            p = config.pi
+            model = WheelsetModel(wheel_radius=p.wheel_radius, inertia=config.inertia,
+                                  axle_load=config.normal_load, v_reg=p.v_reg)
+            controller_params = spec.default_params(model=model, max_torque=p.max_torque)
+        self.controller = spec.make(controller_params)
         self._dt = cycle_time_s(codec.database.get_message_by_name("TractionCommand"))
-        self._timeout_ns = to_ns(config.timeout)
+        if abs(self.controller.params.dt - self._dt) > 1e-9:
+            raise ParameterError(f"controller_params: expected a step equal to the TractionCommand cycle "
+                                 f"{self._dt:g} s, got {self.controller.params.dt!r}")
         self.demand = 0.0
         self.omega = self.speed = self.motor_torque = 0.0
-        self._omega_t: int | None = None
-        self._speed_t: int | None = None
-        self._accel = 0.0
-        self._vehicle_accel = 0.0
-        self._now_speed = 0.0
-        self.mu_estimate = 0.0
+        #: newest value of each measurement since the last controller step (ControllerInputs field names)
+        self._pending: dict[str, float] = {}
+        self.outputs: ControllerOutputs | None = None
         self.torque = 0.0
         self.state = STATE_INIT
 
+    @property
+    def max_torque(self) -> float:
+        """Axle torque at 100 % demand [N m] (the controller's)."""
+        return float(self.controller.params.max_torque)
+
     def _on_frame(self, msg_name: str, signals: Mapping[str, float], t_ns: int) -> None:
         if msg_name == "WheelSpeed":
-            omega = float(signals["WheelAngularSpeed"])
-            if self._omega_t is not None and t_ns > self._omega_t:
-                self._accel = (omega - self.omega) * NS_PER_S / (t_ns - self._omega_t)
-            self.omega, self._omega_t = omega, t_ns
+            self.omega = self._pending["wheel_speed"] = float(signals["WheelAngularSpeed"])
         elif msg_name == "MotorFeedback":
-            self.motor_torque = float(signals["MotorTorque"])
-            self._update_estimate()
+            self.motor_torque = self._pending["motor_torque"] = float(signals["MotorTorque"])
         elif msg_name == "VehicleSpeed":
-            speed = float(signals["GroundSpeed"])
-            if self._speed_t is not None and t_ns > self._speed_t:
-                self._vehicle_accel = (speed - self.speed) * NS_PER_S / (t_ns - self._speed_t)
-            self.speed, self._speed_t = speed, t_ns
+            self.speed = self._pending["ground_speed"] = float(signals["GroundSpeed"])
         elif msg_name == "DriverDemand":
             self.demand = float(signals["TractionDemand"]) / 100.0
-
-    def _update_estimate(self) -> None:
-        cfg = self.config
-        mu = force_balance_mu(self.motor_torque, self._accel, wheel_radius=cfg.pi.wheel_radius,
-                              inertia=cfg.inertia, normal_load=cfg.normal_load)
-        alpha = 1.0 - math.exp(-self._dt / cfg.estimate_filter)
-        self.mu_estimate += alpha * (mu - self.mu_estimate)
+        elif msg_name == "PlantTruthPeak":  # consumed by the oracle only (spec.reads_truth_peak)
+            self.controller.observe_truth_peak(float(signals["PeakCreepage"]))
 
     def _fresh(self, now_ns: int) -> bool:
-        return (self._omega_t is not None and self._speed_t is not None
-                and now_ns - self._omega_t <= self._timeout_ns and now_ns - self._speed_t <= self._timeout_ns)
+        return all(self.fresh(msg_name, now_ns) for msg_name in INPUTS)
 
-    def ground_speed(self, now_ns: int) -> float:
-        """Ground speed extrapolated to ``now_ns`` from the last two radar samples [m/s] (the radar's 20 ms
-        cycle is four times the wheel speed's: a stale ground speed would bias the creepage while
-        accelerating)."""
-        if self._speed_t is None:
-            return 0.0
-        return self.speed + self._vehicle_accel * (now_ns - self._speed_t) / NS_PER_S
+    def _predict_only(self, now_ns: int) -> None:
+        """Hook while inputs are stale: nothing more to do, the controller's step without the missing frames
+        (``None`` in :class:`ControllerInputs`) already ran its estimator predict-only."""
 
-    def measured_creepage(self, now_ns: int) -> float:
-        """Creepage from the latest wheel speed and the extrapolated ground speed [-]."""
-        p = self.config.pi
-        return measured_creepage(self.omega, self.ground_speed(now_ns), wheel_radius=p.wheel_radius,
-                                 v_reg=p.v_reg)
+    def _step(self) -> ControllerOutputs:
+        inputs = ControllerInputs(demand=max(0.0, self.demand) * self.max_torque, **self._pending)
+        self._pending = {}
+        self.outputs = self.controller.step(inputs)
+        return self.outputs
 
     def _signals(self, msg_name: str, now_ns: int) -> Mapping[str, float]:
         if msg_name == "TractionCommand":
+            out = self._step()
             if self._fresh(now_ns):
-                self.torque = self.pi.update(omega=self.omega, speed=self.ground_speed(now_ns),
-                                             demand_fraction=self.demand, dt=self._dt)
-                self.state = STATE_ADHESION
-                limit = self.demand * self.config.pi.max_torque
-                mode = MODE_TRACTION if self.torque >= limit - 1.0 else MODE_SLIP_REDUCTION
+                self.torque = out.torque_request
+                self.state = int(out.mode)
+                limit = max(0.0, self.demand) * self.max_torque
+                mode = (MODE_SAFE_HOLD if out.mode in (Mode.SENSOR_TIMEOUT, Mode.INIT) else
+                        MODE_TRACTION if self.torque >= limit - 1.0 else MODE_SLIP_REDUCTION)
             else:
-                self.pi.reset()
                 self.torque = 0.0
                 mode = MODE_SAFE_HOLD
-                self.state = STATE_INIT if self._omega_t is None else STATE_SENSOR_TIMEOUT
+                self._predict_only(now_ns)
+                started = any(self.last_received_ns(m) is not None for m in INPUTS)
+                self.state = STATE_SENSOR_TIMEOUT if started else STATE_INIT
             return {"TorqueRequest": self.torque, "Mode": mode}
-        return {"MuEstimate": min(max(self.mu_estimate, 0.0), 1.0), "CreepageEstimate": min(max(self.measured_creepage(now_ns), -1.0), 1.0),
-                "SlopeEstimate": 0.0, "CreepageSetpoint": self.config.pi.setpoint,
+        out = self.outputs
+        if out is None:
+            return {"MuEstimate": 0.0, "CreepageEstimate": 0.0, "SlopeEstimate": 0.0, "CreepageSetpoint": 0.0,
+                    "ControllerState": self.state}
+        return {"MuEstimate": _clip(out.mu, 0.0, 1.0), "CreepageEstimate": _clip(out.creepage, -1.0, 1.0),
+                "SlopeEstimate": _clip(out.slope, -50.0, 500.0), "CreepageSetpoint": _clip(out.setpoint, -0.2, 0.2),
                 "ControllerState": self.state}
+
+
+def _clip(x: float, low: float, high: float) -> float:
+    """``x`` saturated to the DBC range [low, high] (a NaN becomes ``low``)."""
+    return low if not x >= low else high if x > high else float(x)

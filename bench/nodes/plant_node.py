@@ -2,8 +2,10 @@
 
 Consumes ``TractionCommand`` (``TorqueRequest`` [N m], axle) and ``RailCondition`` (friction level, roughness,
 grade); sends ``WheelSpeed``, ``MotorFeedback`` and ``VehicleSpeed`` through the sensor models, and the
-bench-only ground truth ``PlantTruth`` and ``PlantTruthPeak``. Without a valid ``TractionCommand`` for
-``command_timeout`` the torque request falls to zero (PlantState CommandTimeout).
+bench-only ground truth ``PlantTruth`` and ``PlantTruthPeak``. Fail-safe: without a good ``TractionCommand``
+(CRC and alive counter checked) for ``command_timeout`` (default: the node's ``timeout_factor``, 3, times the
+command's cycle time) the torque request falls to zero (PlantState CommandTimeout) until good commands return;
+:attr:`PlantNode.applied_request` is the request the last integration step used.
 
 Timing: at every instant the drive is first integrated up to it (fixed steps of ``step`` seconds with the
 request held), then the messages due are sampled from the new state. The truth outputs are those
@@ -21,7 +23,7 @@ from plant.sensors import GROUND_SPEED, MOTOR_TORQUE, WHEEL_SPEED, Sensor, Senso
 
 from ..clock import to_ns
 from ..codec import Codec
-from .base import Node
+from .base import DEFAULT_TIMEOUT_FACTOR, Node
 
 PLANT_RUNNING, PLANT_COMMAND_TIMEOUT, PLANT_STANDSTILL = 0, 1, 2
 
@@ -44,17 +46,24 @@ class PlantNode(Node):
         Rail condition until the first ``RailCondition`` frame.
     step : float
         Integration step [s].
-    command_timeout : float
-        Torque request falls to zero after this long without a valid ``TractionCommand`` [s].
+    command_timeout : float, optional
+        Torque request falls to zero after this long without a valid ``TractionCommand`` [s]; default
+        ``timeout_factor`` x its cycle time (15 ms with the package DBC).
+    timeout_factor : float
+        Supervision timeout of the consumed cyclic messages in multiples of their cycle time.
     sensors : mapping of message name to SensorParams
         Overrides of the sensor models (plant.sensors defaults: encoder, torque feedback, radar); each sensor
         draws from its own Generator spawned from ``seed``.
     """
 
     def __init__(self, params: DriveParams, *, codec: Codec, seed: int = 0, rail: RailState = DRY_RAIL,
-                 step: float = 1e-3, command_timeout: float = 0.05,
-                 sensors: Mapping[str, SensorParams] = {}, name: str = "Plant") -> None:
-        super().__init__(name, codec=codec, consumes=("TractionCommand", "RailCondition"))
+                 step: float = 1e-3, command_timeout: float | None = None,
+                 sensors: Mapping[str, SensorParams] = {}, name: str = "Plant",
+                 timeout_factor: float = DEFAULT_TIMEOUT_FACTOR) -> None:
+        super().__init__(name, codec=codec, consumes=("TractionCommand", "RailCondition"),
+                         timeout_factor=timeout_factor)
+        if command_timeout is not None:
+            self.supervise("TractionCommand", command_timeout)
         self.params = params
         self.drive = Drive(params, rail=rail)
         rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3)]
@@ -62,11 +71,11 @@ class PlantNode(Node):
                         "MotorFeedback": Sensor(sensors.get("MotorFeedback", MOTOR_TORQUE), rngs[1]),
                         "VehicleSpeed": Sensor(sensors.get("VehicleSpeed", GROUND_SPEED), rngs[2])}
         self.torque_request = 0.0
+        #: torque request the last integration step applied [N m] (0 while the command is stale)
+        self.applied_request = 0.0
         self._step_ns = to_ns(step)
         self._dt = self._step_ns / 1e9
-        self._timeout_ns = to_ns(command_timeout)
         self._last_step_ns = 0
-        self._last_command_ns: int | None = None
         self._peak_cache: tuple[object, tuple[float, float]] | None = None
         self.outputs = Drive(params, rail=rail).step(0.0, self._dt)
         self._every(step, self._integrate)
@@ -79,7 +88,6 @@ class PlantNode(Node):
     def _on_frame(self, msg_name: str, signals: Mapping[str, float], t_ns: int) -> None:
         if msg_name == "TractionCommand":
             self.torque_request = float(signals["TorqueRequest"])
-            self._last_command_ns = t_ns
         else:
             self.drive.rail = RailState(friction=float(signals["FrictionCoefficient"]),
                                         roughness=float(signals["RoughnessFactor"]), grade=float(signals["Grade"]))
@@ -94,14 +102,14 @@ class PlantNode(Node):
         return self.drive.rail
 
     def _commanded(self, now_ns: int) -> bool:
-        return self._last_command_ns is not None and now_ns - self._last_command_ns <= self._timeout_ns
+        return self.fresh("TractionCommand", now_ns)
 
     def _request(self, now_ns: int) -> float:
         return self.torque_request if self._commanded(now_ns) else 0.0
 
     # -- dynamics --------------------------------------------------------------------------------------
     def _integrate(self, now_ns: int) -> None:
-        request = self._request(now_ns)
+        request = self.applied_request = self._request(now_ns)
         while self._last_step_ns + self._step_ns <= now_ns:
             self.outputs = self.drive.step(request, self._dt)
             self._last_step_ns += self._step_ns
