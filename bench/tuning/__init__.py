@@ -1,0 +1,25 @@
+"""Parameter sweeps of the slip controller over the scenario suite (``bench tune``).
+
+* :mod:`.space` -- the searched parameters, their bounds and scales (:data:`DEFAULT_SPACE`);
+* :mod:`.evaluate` -- one candidate on one scenario: a lockstep run scored from its recording;
+* :mod:`.executor` -- local processes (default, progress bar) or a Dask cluster, one ``map`` interface;
+* :mod:`.search` -- Latin-hypercube sample plus local refinement, the objective;
+* :mod:`.report` -- CSV table, printed summary, plots, best parameters as the controller's JSON file.
+
+Example::
+
+    from bench.tuning import DEFAULT_SPACE, LocalExecutor, SearchConfig, run_search, write_report
+    with LocalExecutor(2) as ex:
+        result = run_search(DEFAULT_SPACE, ["dry-start-v1"], executor=ex, workdir="tune/runs",
+                            config=SearchConfig(budget=12, seed=1), duration=10.0)
+    write_report(result, "tune")
+"""
+from .evaluate import EvalTask, ScenarioScore, evaluate, interim_metrics
+from .executor import DaskExecutor, Executor, LocalExecutor, make_executor
+from .report import write_report
+from .search import Candidate, Objective, SearchConfig, TuneResult, latin_hypercube, run_search
+from .space import DEFAULT_SPACE, Dimension, SearchSpace
+
+__all__ = ["DEFAULT_SPACE", "Candidate", "DaskExecutor", "Dimension", "EvalTask", "Executor", "LocalExecutor",
+           "Objective", "ScenarioScore", "SearchConfig", "SearchSpace", "TuneResult", "evaluate",
+           "interim_metrics", "latin_hypercube", "make_executor", "run_search", "write_report"]
