@@ -1,0 +1,122 @@
+"""Robust least-squares fit of one model to a creep table, with parameter uncertainties.
+
+The loss is soft_l1 with ``f_scale`` = the expected scatter σ of F/N (0.02 in traction tests), so a few
+outliers do not decide. Uncertainties: cov = s² (JᵀJ)⁻¹ from the loss-weighted Jacobian at the solution,
+s the robust scale (1.4826 × median absolute residual); the law parameters' covariance follows by the
+Jacobian of the mapping (e.g. dmu = −drop × mu).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .effects import SLIP, THERMAL, Conditions, Model
+
+#: extra starting points of the parameters that make the fit non-convex (best cost wins)
+EXTRA_STARTS: dict[str, tuple[dict[str, float], ...]] = {
+    THERMAL: ({"drop": 0.6, "dtheta": 1200.0}, {"drop": 0.2, "dtheta": 150.0}),
+    SLIP: ({"A": 0.3, "B": 2.0}, {"A": 0.7, "B": 0.1}),
+}
+
+
+def robust_scale(residuals: np.ndarray) -> float:
+    """1.4826 × median |r| (σ of a normal sample, insensitive to outliers), floored at 1e-9."""
+    return max(1.4826 * float(np.median(np.abs(residuals))), 1e-9)
+
+
+def soft_l1(z: np.ndarray) -> np.ndarray:
+    """ρ(z) = 2 (√(1 + z) − 1) for z = (r/σ)² (≈ z for small r, linear in |r| for outliers)."""
+    return 2.0 * (np.sqrt(1.0 + z) - 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class FitResult:
+    """One fitted model.
+
+    Attributes
+    ----------
+    model : the effects fitted
+    values : fitted parameters by name; stderr : their standard errors (NaN where not determined)
+    residuals : measured − model F/N (n,)
+    law, law_params, law_stderr : the registered plant law that reproduces the fit, its parameters, errors
+    nfev : model evaluations
+    """
+
+    model: Model
+    values: dict[str, float]
+    stderr: dict[str, float]
+    residuals: np.ndarray
+    law: str
+    law_params: dict[str, float]
+    law_stderr: dict[str, float]
+    nfev: int
+
+    @property
+    def n_params(self) -> int:
+        return len(self.values)
+
+
+def _vector(model: Model, overrides: dict[str, float]) -> np.ndarray:
+    return np.array([overrides.get(p.name, p.start) for p in model.params], dtype=float)
+
+
+def _law_vector(model: Model, x: np.ndarray) -> tuple[str, list[str], np.ndarray]:
+    law, params = model.law(dict(zip(model.param_names, x)))
+    return law, list(params), np.array(list(params.values()), dtype=float)
+
+
+def _law_cov(model: Model, x: np.ndarray, cov: np.ndarray) -> np.ndarray:
+    _, _, base = _law_vector(model, x)
+    jac = np.empty((base.size, x.size))
+    for j in range(x.size):
+        step = 1e-6 * max(abs(x[j]), 1e-3)
+        dx = x.copy()
+        dx[j] += step
+        jac[:, j] = (_law_vector(model, dx)[2] - base) / step
+    return jac @ cov @ jac.T
+
+
+def fit_model(model: Model, cond: Conditions, measured: np.ndarray, *, sigma: float = 0.02,
+              start: dict[str, float] | None = None, multistart: bool = True) -> FitResult:
+    """Fit ``model`` to the measured F/N (n,) at ``cond`` by bounded robust least squares.
+
+    Parameters
+    ----------
+    sigma : scale of the soft_l1 loss [-] (expected scatter of F/N)
+    start : starting values by name (default each parameter's start); warm starts skip the extra starts
+    multistart : also try :data:`EXTRA_STARTS` for thermal / slip-velocity friction
+    """
+    names = model.param_names
+    low = np.array([p.low for p in model.params])
+    high = np.array([p.high for p in model.params])
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        return measured - model.predict(cond, dict(zip(names, x)))
+
+    starts = [dict(start or {})]
+    if multistart and not start:
+        for effect in model.effects:
+            starts += [dict(s) for s in EXTRA_STARTS.get(effect, ())]
+    if not start:
+        peak = float(np.quantile(np.abs(measured), 0.95))
+        for s in starts:
+            s.setdefault("mu", float(np.clip(peak, 0.06, 1.1)))
+    best, nfev = None, 0
+    for s in starts:
+        x0 = np.clip(_vector(model, s), low, high)
+        result = least_squares(residuals, x0, bounds=(low, high), loss="soft_l1", f_scale=sigma,
+                               x_scale="jac", method="trf", xtol=1e-8, ftol=1e-8)
+        nfev += result.nfev
+        if best is None or result.cost < best.cost:
+            best = result
+    x, r = best.x, residuals(best.x)
+    jac = best.jac
+    cov = robust_scale(r) ** 2 * np.linalg.pinv(jac.T @ jac)
+    err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    law, law_names, law_values = _law_vector(model, x)
+    law_err = np.sqrt(np.clip(np.diag(_law_cov(model, x, cov)), 0.0, None))
+    return FitResult(model, dict(zip(names, map(float, x))), dict(zip(names, map(float, err))), r, law,
+                     dict(zip(law_names, map(float, law_values))), dict(zip(law_names, map(float, law_err))),
+                     nfev)
