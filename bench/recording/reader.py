@@ -7,6 +7,7 @@ read raises :class:`~bench.recording.RecordingError` naming the file.
 """
 from __future__ import annotations
 
+import io
 import json
 import os
 import struct
@@ -24,8 +25,27 @@ from mcap.stream_reader import StreamReader
 from .errors import RecordingError
 from .schemas import RAW_TOPIC, frame_from_payload
 
-#: what mcap, lz4 and json raise on damaged bytes
-_READ_ERRORS = (McapError, struct.error, ValueError, EOFError, IndexError, KeyError, RuntimeError)
+#: what mcap, lz4 and json raise on damaged bytes (MemoryError/OverflowError: absurd lengths in a damaged header)
+_READ_ERRORS = (McapError, struct.error, ValueError, EOFError, IndexError, KeyError, RuntimeError,
+                MemoryError, OverflowError)
+
+
+class _BoundedFile(io.BufferedReader):
+    """A file whose ``read(n)`` never asks for more than what is left of it.
+
+    A damaged record length (say 2**60) would otherwise make ``read`` preallocate that many bytes: a
+    MemoryError at best, gigabytes of memory and minutes at worst. Capped, the read comes back short and mcap
+    reports a truncated record, which becomes a :class:`RecordingError`.
+    """
+
+    def read(self, size: int | None = -1) -> bytes:
+        if size is not None and size > 0:
+            size = min(size, max(0, os.fstat(self.fileno()).st_size - self.tell()))
+        return super().read(size)
+
+
+def _open(path: str | os.PathLike[str]) -> _BoundedFile:
+    return _BoundedFile(io.FileIO(path, "r"))
 
 
 @dataclass(frozen=True)
@@ -77,7 +97,7 @@ def scan(path: str | os.PathLike[str]) -> Scan:
     found = Scan(None, {}, {}, [], [], [], "")
     header = None
     error = ""
-    with open(path, "rb") as f:
+    with _open(path) as f:
         try:
             for record in StreamReader(f, validate_crcs=True).records:
                 if isinstance(record, Message):
@@ -123,7 +143,7 @@ class Recording:
         if not self.path.is_file():
             raise RecordingError(f"{self.path}: no such recording file")
         try:
-            with open(self.path, "rb") as f:
+            with _open(self.path) as f:
                 summary = make_reader(f).get_summary()
             complete = summary is not None
             problem = "" if complete else "no summary"
@@ -156,7 +176,7 @@ class Recording:
                     yield channel, msg
             return
         try:
-            with open(self.path, "rb") as f:
+            with _open(self.path) as f:
                 for _schema, channel, msg in make_reader(f, validate_crcs=True).iter_messages(
                         topics=None if wanted is None else sorted(wanted), log_time_order=True):
                     yield channel, msg
@@ -214,7 +234,7 @@ class Recording:
         if self._recovered is not None:
             return {m.name: dict(m.metadata) for m in self._recovered.metadata}
         try:
-            with open(self.path, "rb") as f:
+            with _open(self.path) as f:
                 return {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
         except _READ_ERRORS as err:
             raise self._fail(err) from err
@@ -224,14 +244,14 @@ class Recording:
         if self._recovered is not None:
             return {a.name: a.data for a in self._recovered.attachments}
         try:
-            with open(self.path, "rb") as f:
+            with _open(self.path) as f:
                 return {a.name: a.data for a in make_reader(f).iter_attachments()}
         except _READ_ERRORS as err:
             raise self._fail(err) from err
 
     def _summary(self) -> Any:
         try:
-            with open(self.path, "rb") as f:
+            with _open(self.path) as f:
                 summary = make_reader(f).get_summary()
         except _READ_ERRORS as err:
             raise self._fail(err) from err

@@ -110,6 +110,17 @@ def test_regression_zero_bytes_inserted_after_the_magic(small, tmp_path):
     read_everything(path)
 
 
+def test_regression_zeroed_length_then_truncated(small, tmp_path):
+    """Found by the fuzz test below: zeroing 8 bytes at 104 and truncating at 123 left a record length of
+    ~7e18, which made the file read preallocate it (MemoryError); reads are now capped at the file size."""
+    raw = bytearray(small)
+    raw[104:112] = bytes(8)
+    del raw[123:]
+    path = tmp_path / "fuzz.mcap"
+    path.write_bytes(bytes(raw))
+    assert read_everything(path) == 0
+
+
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 @example(data=None)  # the unmodified file
