@@ -16,9 +16,10 @@ import csv
 import os
 import sys
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 from typing import TextIO
+
+from bench.recording.metadata import package_versions
 
 from .data import Figure, Grids
 from .figures import FIGURES
@@ -29,12 +30,8 @@ PAPER_NAME = "paper.md"
 
 
 def producer() -> str:
-    """``adhesion-bench <version>``, the tool named in every file the paper writes."""
-    try:
-        version = metadata.version("adhesion-bench")
-    except metadata.PackageNotFoundError:
-        version = "unknown"
-    return f"bench paper (adhesion-bench {version})"
+    """``bench paper (adhesion-bench <version>)``, the tool named in every file the paper writes."""
+    return f"bench paper (adhesion-bench {package_versions(('adhesion-bench',))['adhesion-bench']})"
 
 
 def write_csv(figure: Figure, path: str | os.PathLike[str]) -> Path:
