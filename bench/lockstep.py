@@ -17,6 +17,7 @@ every frame sent is received. The same nodes, seed and duration give the same fr
 """
 from __future__ import annotations
 
+import heapq
 import itertools
 from collections import Counter
 from dataclasses import dataclass, field
@@ -29,6 +30,7 @@ from plant.errors import ParameterError
 from .busmodel import BusModel
 from .clock import NS_PER_S, SimClock, to_ns
 from .nodes.base import Node, NodeStats
+from .virtual import lockstep_bus
 
 _CHANNELS = itertools.count()
 
@@ -97,13 +99,18 @@ class LockstepBench:
         self._on_delivery = on_delivery
         self._buses: dict[str, can.BusABC] = {}
         self._latency: dict[int, int] = {}
-        for node in self.nodes:
+        #: (node index, node, its bus) of the nodes that receive: a frame is read from each of their buses
+        self._receivers: list[tuple[int, Node, can.BusABC]] = []
+        for i, node in enumerate(self.nodes):
             ids = sorted(getattr(node, "_consumed", {}))
             filters = [{"can_id": i, "can_mask": 0x7FF, "extended": False} for i in ids] or None
-            if getattr(node, "receives_all", False):
+            observes = getattr(node, "receives_all", False) or type(node)._observe is not Node._observe
+            if observes:
                 filters = None
-            self._buses[node.name] = can.Bus(interface="virtual", channel=self.channel, preserve_timestamps=True,
-                                             receive_own_messages=False, can_filters=filters)
+            bus = self._buses[node.name] = lockstep_bus(self.channel, receives=bool(ids) or observes,
+                                                        can_filters=filters)
+            if bool(ids) or observes:
+                self._receivers.append((i, node, bus))
 
     def close(self) -> None:
         """Shut the buses down (idempotent)."""
@@ -117,17 +124,26 @@ class LockstepBench:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _deliver(self, tx) -> None:
+    def _deliver(self, tx, due: list[int | None], heap: list[tuple[int, int]]) -> None:
+        """Carry ``tx`` through the sender's bus to every receiving node; a node that consumed the frame may have
+        new timers: its due time is re-read (``due``) and pushed on ``heap``."""
         frame = tx.frame
         frame.timestamp = tx.end_ns / NS_PER_S
-        self._buses[tx.sender].send(frame)
-        for node in self.nodes:
-            if node.name == tx.sender:
+        sender = tx.sender
+        self._buses[sender].send(frame)
+        label = self.label
+        for i, node, bus in self._receivers:
+            if node.name == sender:
                 continue
-            received = self._buses[node.name].recv(timeout=0)
+            received = bus.recv(timeout=0)
             if received is not None:
-                received.channel = self.label  # not the private virtual channel name: recordings stay identical
-                node.handle(received)
+                received.channel = label  # not the private virtual channel name: recordings stay identical
+                if node.handle(received):
+                    d = node.next_due_ns()
+                    if d != due[i]:
+                        due[i] = d
+                        if d is not None:
+                            heapq.heappush(heap, (d, i))
         lat = tx.end_ns - tx.queued_ns
         ident = frame.arbitration_id
         if lat > self._latency.get(ident, -1):
@@ -140,6 +156,8 @@ class LockstepBench:
         """Run for ``duration_s`` simulated seconds, then drain the bus and call every node's ``finish``.
 
         ``progress(t)`` is called with the simulated time [s] every ``progress_every_s`` of simulated time.
+        Each node's next due time is kept in a heap (re-read after it ran or consumed a frame), so an instant
+        costs the nodes due then, not a poll of every node.
         """
         end_ns = to_ns(duration_s)
         if end_ns <= 0:
@@ -150,25 +168,41 @@ class LockstepBench:
             node.start(0)
         progress_step = max(1, to_ns(progress_every_s))
         next_progress = progress_step
-        t = 0
+        due: list[int | None] = [n.next_due_ns() for n in nodes]
+        heap = [(d, i) for i, d in enumerate(due) if d is not None]
+        heapq.heapify(heap)
+        clock = self.clock
         while True:
-            due = [n.next_due_ns() for n in nodes]
-            t_nodes = min((d for d in due if d is not None), default=None)
+            while heap and heap[0][0] != due[heap[0][1]]:  # superseded entries
+                heapq.heappop(heap)
+            t_nodes = heap[0][0] if heap and heap[0][0] <= end_ns else None
             t_bus = bus.next_event_ns()
-            candidates = [x for x in (t_nodes if t_nodes is not None and t_nodes <= end_ns else None, t_bus)
-                          if x is not None]
-            if not candidates:
-                break
-            t = max(min(candidates), self.clock.now_ns)
-            self.clock.advance_to(t)
+            if t_nodes is None:
+                if t_bus is None:
+                    break
+                t = t_bus
+            else:
+                t = t_nodes if t_bus is None or t_nodes < t_bus else t_bus
+            if t < clock.now_ns:
+                t = clock.now_ns
+            clock.advance_to(t)
+            ready: list[int] = []
+            if t <= end_ns:  # the nodes due now, fixed before the delivery (as if polled at the instant's start)
+                while heap and heap[0][0] <= t:
+                    d, i = heapq.heappop(heap)
+                    if d == due[i]:
+                        ready.append(i)
             tx = bus.complete(t)
             if tx is not None:
-                self._deliver(tx)
-            if t <= end_ns:
-                for node, d in zip(nodes, due):
-                    if d is not None and d <= t:
-                        for frame in node.advance(t):
-                            bus.submit(frame, sender=node.name, now_ns=t)
+                self._deliver(tx, due, heap)
+            if ready:
+                for i in sorted(set(ready)):
+                    node = nodes[i]
+                    for frame in node.advance(t):
+                        bus.submit(frame, sender=node.name, now_ns=t)
+                    d = due[i] = node.next_due_ns()
+                    if d is not None:
+                        heapq.heappush(heap, (d, i))
             bus.arbitrate(t)
             if progress is not None and t >= next_progress:
                 progress(min(t, end_ns) / NS_PER_S)
