@@ -12,12 +12,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from .effects import SLIP, THERMAL, Conditions, Model
+from .effects import OFFSET, SLIP, THERMAL, Conditions, Model
 
 #: extra starting points of the parameters that make the fit non-convex (best cost wins)
 EXTRA_STARTS: dict[str, tuple[dict[str, float], ...]] = {
     THERMAL: ({"drop": 0.6, "dtheta": 1200.0}, {"drop": 0.2, "dtheta": 150.0}),
     SLIP: ({"A": 0.3, "B": 2.0}, {"A": 0.7, "B": 0.1}),
+    OFFSET: ({"xi_offset": 0.002}, {"xi_offset": -0.002}),
 }
 
 

@@ -1,0 +1,69 @@
+"""``bench diagnose DATA``: confront the common creep theory with measured creep curves and name the causes.
+
+Examples::
+
+    $ bench synth --effects thermal_friction --speeds 5,15,30 --out data.csv
+    $ bench diagnose data.csv --json report.json --plot report.png
+
+Where DATA has no normal_load_N / semi_axis_a_m / semi_axis_b_m columns, the contact comes from --load,
+--semi-axes or --curvatures, --shear-modulus, --poisson (the defaults of ``bench creep``).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from bench.diagnose.io import ContactOptions
+from bench.options import DEFAULT_CURVATURES, DEFAULT_LOAD, add_contact_options
+from plant.errors import ParameterError
+from plant.materials import Steel
+
+
+def add_subparser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "diagnose", help="fit the creep model to measured creep curves and name hidden effects",
+        description="Fit SHE with constant mu (the baseline) and its extensions (reduced initial slope, thermal "
+                    "friction, slip-velocity friction, creepage offset) to a creep-curve CSV; select by BIC and "
+                    "held-out speed groups; print what the baseline gets wrong, the causes, the extended model "
+                    "with uncertainties and the bench run line that reproduces it.")
+    p.add_argument("data", metavar="DATA", help="creep-curve table (.csv: speed_mps, creepage, traction_coeff, ...)")
+    p.add_argument("--json", metavar="OUT", help="also write the report as JSON")
+    p.add_argument("--plot", metavar="OUT.png", help="also plot curves and residuals per speed")
+    p.add_argument("--sigma", type=float, default=0.02, help="expected scatter of F/N, scale of the robust loss "
+                   "(default 0.02)")
+    p.add_argument("--max-effects", type=int, default=2, choices=(1, 2, 3),
+                   help="largest number of effects combined in one candidate (default 2)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random folds (single speed group only)")
+    add_contact_options(p)
+    p.set_defaults(func=run)
+
+
+def contact_options(args: argparse.Namespace) -> ContactOptions:
+    """The contact defaults of the shared contact options (3D contacts only)."""
+    if args.radius is not None or args.half_width is not None:
+        raise ParameterError("contact: bench diagnose fits 3D laws; use --semi-axes or --curvatures, "
+                             "not --radius/--half-width")
+    return ContactOptions(load=DEFAULT_LOAD if args.load is None else args.load,
+                          semi_axes=None if args.semi_axes is None else tuple(args.semi_axes),
+                          curvatures=DEFAULT_CURVATURES if args.curvatures is None else tuple(args.curvatures),
+                          material=Steel(shear_modulus=args.shear_modulus, poisson=args.poisson))
+
+
+def run(args: argparse.Namespace) -> int:
+    from bench.diagnose.io import load_table
+    from bench.diagnose.report import to_json, to_text
+    from bench.diagnose.select import diagnose
+
+    if not args.sigma > 0:
+        raise ParameterError(f"--sigma: expected > 0, got {args.sigma!r}")
+    table = load_table(args.data)
+    result = diagnose(table, contact_options(args), sigma=args.sigma, max_effects=args.max_effects,
+                      seed=args.seed)
+    print(to_text(result))
+    if args.json:
+        Path(args.json).write_text(json.dumps(to_json(result), indent=1) + "\n", encoding="utf-8")
+    if args.plot:
+        from bench.diagnose.plots import plot_diagnosis
+        plot_diagnosis(result, args.plot)
+    return 0

@@ -1,0 +1,42 @@
+"""Per speed group: measured points, baseline and extended model, and residuals of both (one PNG)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .select import Diagnosis
+
+
+def plot_diagnosis(d: Diagnosis, path: str | Path) -> None:
+    """Write the PNG: one column per speed group, curves on top, residuals below."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = d.table.group_keys
+    fig, axes = plt.subplots(2, keys.size, figsize=(4.2 * keys.size, 6.5), squeeze=False, sharex="col",
+                             gridspec_kw={"height_ratios": [3, 1.3]})
+    y = d.table.traction_coeff
+    for col, key in enumerate(keys):
+        sel = d.table.group == key
+        order = np.argsort(d.table.creepage[sel])
+        xi = 100 * d.table.creepage[sel][order]
+        top, bottom = axes[0, col], axes[1, col]
+        top.plot(xi, y[sel][order], ".", color="0.3", label="measured")
+        for cand, style, name in ((d.baseline, "--", "baseline"), (d.selected, "-", f"extended: {d.selected.model.name}")):
+            pred = (y - cand.fit.residuals)[sel][order]
+            top.plot(xi, pred, style, label=name)
+            bottom.plot(xi, cand.fit.residuals[sel][order], style + "." if style == "-" else style, label=name)
+        top.set_title(f"{d.table.group_speed(key):.3g} m/s")
+        top.set_ylabel("Fx/N")
+        bottom.axhline(0, color="0.6", lw=0.8)
+        bottom.set_ylabel("residual")
+        bottom.set_xlabel("creepage [%]")
+        bottom.set_ylim(-4 * max(d.scale, 0.01), 4 * max(d.scale, 0.01))
+        top.set_xscale("symlog", linthresh=0.1)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(f"{d.table.source}: causes {', '.join(d.causes) or 'none'}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
