@@ -31,7 +31,7 @@ coloured; the filter's covariance is a guide, not a calibrated confidence.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from filterpy.kalman import KalmanFilter
@@ -221,3 +221,82 @@ def slope_step(state: SlopeState, xi: float, mu: float, mu_var: float, est: Esti
     h = np.array([[1.0, xi - xi_c]])
     theta, p = kf_update(theta, p, np.array([mu]), est.slope_r + mu_var, h)
     return SlopeState(theta=theta, P=p, xi_c=xi_c)
+
+
+# --- dither slope estimator (instrumental variable) -----------------------------------------------------
+
+@dataclass(frozen=True)
+class DitherSlopeState:
+    """Instrumental-variable slope estimate from the setpoint dither.
+
+    history : (m, 3) ring of the last m steps' (instrument z, creepage xi, mu); ``head`` indexes the oldest
+    count : steps pushed so far (the differences start once the ring is full)
+    num, den : exponentially weighted sums of dz dmu and dz dxi [-]
+    err : exponentially weighted (weights squared) sum of dz^2 e^2, e = dmu - s dxi, for the spread
+    """
+
+    history: np.ndarray
+    head: int = 0
+    count: int = 0
+    num: float = 0.0
+    den: float = 0.0
+    err: float = 0.0
+
+
+def dither_lag_steps(dither_period: float, dt: float) -> int:
+    """Difference lag m: half a dither period in steps (the instrument's difference is then +-2 z)."""
+    return max(1, int(round(0.5 * dither_period / dt)))
+
+
+def dither_slope_init(lag: int) -> DitherSlopeState:
+    """Empty estimator with a ring of ``lag`` steps (:func:`dither_lag_steps`)."""
+    return DitherSlopeState(history=np.zeros((lag, 3)))
+
+
+def dither_slope_step(state: DitherSlopeState, z: float, xi: float, mu: float, est: EstimatorParams, *,
+                      active: bool = True) -> DitherSlopeState:
+    """Push one step and, when ``active`` (the loop tracks its dithered setpoint), update the sums.
+
+    An inactive step empties the ring: differences are taken only across m consecutive active steps, never
+    across a mode change, a saturated torque or a recovery (where xi did not follow the dither).
+
+    The regression dmu = s dxi over the lag-m differences (m = half a dither period, which removes the slow
+    drift of the operating point) uses the dither dz as instrument: the creepage estimate's noise, and the
+    torque reaction of the loop to that noise, are uncorrelated with the known dither, so
+    s = sum(w dz dmu) / sum(w dz dxi) has no errors-in-variables bias (a plain regression of mu on the noisy
+    xi is biased negative, the loop turning "xi up" into "mu down"). Weights w = exp(-age/slope_tau).
+
+    Parameters
+    ----------
+    z : dither component of the creepage reference this step [-] (setpoint times the signed dither)
+    xi, mu : creepage and traction coefficient estimates [-]
+    """
+    lag = state.history.shape[0]
+    old = state.history[state.head].copy()
+    history = state.history.copy()
+    history[state.head] = (z, xi, mu)
+    head, count = (state.head + 1) % lag, state.count + 1
+    if not active:
+        return replace(state, head=0, count=0)
+    if count <= lag:
+        return replace(state, history=history, head=head, count=count)
+    dz, dxi, dmu = z - old[0], xi - old[1], mu - old[2]
+    lam = float(np.exp(-est.dt / est.slope_tau))
+    s_prev = float(np.clip(dither_slope(state, est)[0], -est.slope_limit, est.slope_limit))
+    e = dmu - s_prev * dxi
+    return DitherSlopeState(history=history, head=head, count=count, num=lam * state.num + dz * dmu,
+                            den=lam * state.den + dz * dxi, err=lam * lam * state.err + (dz * e) ** 2)
+
+
+def dither_slope(state: DitherSlopeState, est: EstimatorParams) -> tuple[float, float]:
+    """(slope dmu/dxi [-], its standard deviation [-]) of the dither estimator.
+
+    A prior, slope 0 +- ``est.slope_prior_std`` with the weight ``est.slope_prior_weight`` in the units of
+    sum(dz dxi), regularises the ratio while the sums are empty. The spread is the IV sandwich
+    sqrt(sum w^2 dz^2 e^2) / |sum w dz dxi|, inflated by sqrt(m) for the overlapping lag-m differences.
+    """
+    lag = state.history.shape[0]
+    w0 = est.slope_prior_weight
+    den = state.den + w0
+    std = np.sqrt(state.err * lag + (w0 * est.slope_prior_std) ** 2) / abs(den)
+    return float(state.num / den), float(std)

@@ -79,7 +79,11 @@ class EstimatorParams:
     mu_jerk : spectral density of d^2mu/dt^2 (how fast adhesion may change) [1/s^3]
     slope_q_intercept, slope_q_slope : random-walk densities of the slope filter's mu_c [1/s] and s [1/s]
     slope_r : measurement variance added to the mu estimate's variance in the slope filter [-]
-    slope_tau : time constant of the slope filter's reference creepage [s]
+    slope_tau : time constant of the slope filter's reference creepage, and the forgetting time of the
+        dither (instrumental-variable) slope estimator [s]
+    slope_prior_weight : weight of the dither estimator's prior, in the units of sum(dz dxi) [-]
+    slope_limit : largest |slope| taken as plausible (residuals of the dither estimator, PI scheduling) [-]
+    slope_prior_std : standard deviation of the dither estimator's prior slope (mean 0) [-]
     initial_mu : prior mean of mu [-]
     radar_lag : latency of the ground speed beyond that of the wheel speed [s] (plant.sensors: 20 - 5 ms)
     """
@@ -95,6 +99,9 @@ class EstimatorParams:
     slope_q_slope: float = 2e3
     slope_r: float = 1e-5
     slope_tau: float = 1.0
+    slope_prior_weight: float = 2e-5
+    slope_prior_std: float = 50.0
+    slope_limit: float = 100.0
     initial_mu: float = 0.0
     radar_lag: float = 0.015
 
@@ -104,7 +111,8 @@ class EstimatorParams:
                       "sigma_torque": (0.0, 1e6, "N m"), "accel_noise": (1e-9, 1e3, ""),
                       "mu_jerk": (1e-9, 1e6, ""), "slope_q_intercept": (0.0, 1e3, ""),
                       "slope_q_slope": (0.0, 1e9, ""), "slope_r": (1e-12, 1.0, ""),
-                      "slope_tau": (1e-3, 100.0, "s"), "initial_mu": (-1.0, 1.0, ""),
+                      "slope_tau": (1e-3, 100.0, "s"), "slope_prior_weight": (1e-12, 1.0, ""),
+                      "slope_prior_std": (1e-6, 1e6, ""), "slope_limit": (1e-3, 1e6, ""), "initial_mu": (-1.0, 1.0, ""),
                       "radar_lag": (0.0, 1.0, "s")})
 
 
@@ -142,6 +150,12 @@ class PeakSeekingParams:
     Parameters
     ----------
     setpoint_init, setpoint_min, setpoint_max : creepage setpoint start and limits [-]
+    mu_scaling : the search runs on kappa = setpoint / max(mu, mu_scale_min) instead of the setpoint: the
+        creepage at the adhesion peak grows about in proportion to the friction level (the contact saturates
+        at T_lin ~ 3 mu N in Shen-Hedrick-Elkins' law: xi_peak/mu = 0.046 ... 0.051 for mu 0.35 ... 0.10 on the
+        default plant), so a change of adhesion moves the setpoint at once and the search only refines kappa
+    kappa_init : start value of kappa [-] (with ``mu_scaling``; otherwise kappa is the setpoint)
+    mu_scale_min : smallest mu the setpoint is scaled with [-]
     rate : largest setpoint rate [1/s] (creepage per second)
     gain : setpoint rate per unit elasticity, d xi_sp/dt = gain * (s xi_sp / mu) * xi_sp [1/s]
     slope_deadband : |s| below which the setpoint holds, in slope-filter standard deviations [-]
@@ -153,6 +167,9 @@ class PeakSeekingParams:
     setpoint_init: float = 0.008
     setpoint_min: float = 0.003
     setpoint_max: float = 0.06
+    mu_scaling: bool = True
+    kappa_init: float = 0.045
+    mu_scale_min: float = 0.05
     rate: float = 0.01
     gain: float = 1.0
     slope_deadband: float = 1.0
@@ -162,7 +179,8 @@ class PeakSeekingParams:
 
     def __post_init__(self) -> None:
         _check(self, {"setpoint_init": (1e-4, 0.5, ""), "setpoint_min": (1e-4, 0.5, ""),
-                      "setpoint_max": (1e-4, 0.5, ""), "rate": (0.0, 10.0, "1/s"), "gain": (0.0, 100.0, ""),
+                      "setpoint_max": (1e-4, 0.5, ""), "kappa_init": (1e-4, 1.0, ""),
+                      "mu_scale_min": (1e-3, 1.0, ""), "rate": (0.0, 10.0, "1/s"), "gain": (0.0, 100.0, ""),
                       "slope_deadband": (0.0, 100.0, ""), "dither": (0.0, 0.9, ""),
                       "dither_period": (1e-3, 100.0, "s"), "engage_ratio": (0.0, 1.0, "")})
         if not self.setpoint_min <= self.setpoint_init <= self.setpoint_max:

@@ -36,8 +36,8 @@ from enum import IntEnum
 
 import numpy as np
 
-from .estimator import (MU, SPEED, EstimatorInputs, FilterMatrices, SlopeState, creepage, filter_matrices,
-                        initial_state, slope_init, slope_step)
+from .estimator import (MU, SPEED, DitherSlopeState, EstimatorInputs, FilterMatrices, creepage, dither_lag_steps,
+                        dither_slope, dither_slope_init, dither_slope_step, filter_matrices, initial_state)
 from .estimator import step as estimator_step
 from .params import SlipControllerParams
 
@@ -58,12 +58,15 @@ class ControllerInputs:
 
     wheel_speed [rad/s], motor_torque (axle-referred feedback) [N m], ground_speed [m/s],
     demand: axle torque the driver asks for [N m] (``None``: the last demand holds).
+    setpoint: an external creepage setpoint [-] (e.g. an oracle's true peak creepage); when given, it
+    replaces the peak search and the dither for this step (clipped to [setpoint_min, setpoint_max]).
     """
 
     wheel_speed: float | None = None
     motor_torque: float | None = None
     ground_speed: float | None = None
     demand: float | None = None
+    setpoint: float | None = None
 
 
 @dataclass(frozen=True)
@@ -90,8 +93,9 @@ class ControllerState:
     time: float = 0.0
     x: np.ndarray | None = None
     P: np.ndarray | None = None
-    slope: SlopeState | None = None
+    slope: DitherSlopeState | None = None
     setpoint: float = 0.0
+    kappa: float = 0.0
     integrator: float = 0.0
     torque: float = 0.0
     torque_feedback: float = 0.0
@@ -105,8 +109,15 @@ class ControllerState:
 
 
 def initial_controller_state(params: SlipControllerParams) -> ControllerState:
-    """State before the first frame: INIT, setpoint at ``peak.setpoint_init``."""
-    return ControllerState(setpoint=params.peak.setpoint_init)
+    """State before the first frame: INIT, setpoint at ``peak.setpoint_init``, kappa at its start value."""
+    pk = params.peak
+    return ControllerState(setpoint=pk.setpoint_init, kappa=pk.kappa_init if pk.mu_scaling else pk.setpoint_init)
+
+
+def _setpoint_scale(mu: float, params: SlipControllerParams) -> float:
+    """Setpoint per unit kappa: max(mu, mu_scale_min) when the setpoint scales with mu, else 1."""
+    pk = params.peak
+    return max(mu, pk.mu_scale_min) if pk.mu_scaling else 1.0
 
 
 def _ages(state: ControllerState, inputs: ControllerInputs, dt: float) -> dict[str, float | bool]:
@@ -122,24 +133,26 @@ def _outputs(state: ControllerState, params: SlipControllerParams) -> Controller
         return ControllerOutputs(torque_request=state.torque, mu=0.0, creepage=0.0, slope=0.0,
                                  setpoint=state.setpoint, mode=state.mode)
     xi, xi_var = creepage(state.x, state.P, params.model)
-    th, tp = state.slope.theta, state.slope.P
+    slope, slope_std = dither_slope(state.slope, params.estimator)
     return ControllerOutputs(torque_request=state.torque, mu=float(state.x[MU]), creepage=xi,
-                             slope=float(th[1]), setpoint=state.setpoint, mode=state.mode,
+                             slope=slope, setpoint=state.setpoint, mode=state.mode,
                              mu_std=float(np.sqrt(state.P[MU, MU])), creepage_std=float(np.sqrt(xi_var)),
-                             slope_std=float(np.sqrt(tp[1, 1])))
+                             slope_std=slope_std)
 
 
 def _dither(time: float, params: SlipControllerParams) -> float:
-    half = 0.5 * params.peak.dither_period
-    return params.peak.dither if int(np.floor(time / half)) % 2 == 0 else -params.peak.dither
+    """Signed relative dither [-] of the square wave at ``time`` [s] (the step index is rounded, so the
+    wave has exactly ``dither_lag_steps`` steps per half period)."""
+    half = dither_lag_steps(params.peak.dither_period, params.dt)
+    return params.peak.dither if int(round(time / params.dt)) // half % 2 == 0 else -params.peak.dither
 
 
 def _pi(state: ControllerState, xi: float, speed: float, slope: float, demand: float,
-        params: SlipControllerParams) -> tuple[float, float]:
+        params: SlipControllerParams, *, dither: float) -> tuple[float, float]:
     """Scheduled PI with conditional integration; returns (torque, integrator) in N m."""
     dt = params.dt
     k = params.pi.schedule(params.model, speed, slope)
-    error = state.setpoint * (1.0 + _dither(state.time, params)) - xi
+    error = state.setpoint * (1.0 + dither) - xi
     prop = k * params.pi.kp * error
     integ = state.integrator + k * params.pi.ki * error * dt
     raw = prop + integ
@@ -147,7 +160,8 @@ def _pi(state: ControllerState, xi: float, speed: float, slope: float, demand: f
         integ = min(state.integrator, demand - prop) if error > 0 else integ
     elif raw < 0.0:
         integ = max(state.integrator, -prop) if error < 0 else integ
-    return float(np.clip(prop + integ, 0.0, demand)), float(integ)
+    integ = float(np.clip(integ, 0.0, demand))           # a bounded integrator whatever the gain did
+    return float(np.clip(prop + integ, 0.0, demand)), integ
 
 
 def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, params: SlipControllerParams) -> float:
@@ -179,7 +193,8 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
             return state, _outputs(state, params)
         x, p = initial_state(model, params.estimator, omega=inputs.wheel_speed, speed=inputs.ground_speed)
         xi0, _ = creepage(x, p, model)
-        state = replace(state, x=x, P=p, slope=slope_init(xi0, float(x[MU])), mode=Mode.ADHESION)
+        lag = dither_lag_steps(pk.dither_period, dt)
+        state = replace(state, x=x, P=p, slope=dither_slope_init(lag), mode=Mode.ADHESION)
     else:
         x, p = estimator_step(state.x, state.P, EstimatorInputs(torque=feedback, omega=inputs.wheel_speed,
                                                                 speed=inputs.ground_speed), mats, model,
@@ -189,14 +204,24 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     xi, xi_var = creepage(state.x, state.P, model)
     xi_low = xi - prot.confidence * float(np.sqrt(xi_var))      # mode decisions on a lower confidence bound
     mu, mu_var, speed = float(state.x[MU]), float(state.P[MU, MU]), float(state.x[SPEED])
-    slope_state = slope_step(state.slope, xi, mu, mu_var, params.estimator)
-    s_hat, s_std = float(slope_state.theta[1]), float(np.sqrt(slope_state.P[1, 1]))
+    external = inputs.setpoint is not None
+    tracking = state.mode == Mode.PEAK_SEEKING and state.torque < state.demand   # the dither reached xi
+    z = 0.0 if external else state.setpoint * _dither(state.time - dt, params)  # last step's dither
+    slope_state = dither_slope_step(state.slope, z, xi, mu, params.estimator, active=tracking)
+    s_hat, s_std = dither_slope(slope_state, params.estimator)
+    est = params.estimator
+    s_sched = float(np.clip(s_hat - s_std, 0.0, est.slope_limit))  # gains on a lower bound of the slope
     rising = xi > state.creepage
     state = replace(state, slope=slope_state)
 
     timed_out = (state.wheel_age > prot.wheel_timeout or state.torque_age > prot.torque_timeout
                  or state.radar_age > prot.radar_timeout)
-    mode, sp, torque, integ = state.mode, state.setpoint, state.torque, state.integrator
+    mode, torque, integ, kappa = state.mode, state.torque, state.integrator, state.kappa
+    scale = _setpoint_scale(mu, params)
+    if external:
+        sp = float(np.clip(inputs.setpoint, pk.setpoint_min, pk.setpoint_max))
+    else:
+        sp = float(np.clip(kappa * scale, pk.setpoint_min, pk.setpoint_max))
     adhesion_torque = max(mu, 0.0) * model.adhesion_torque_per_mu
     macro = xi_low > max(prot.macro_slip_ratio * sp, sp + prot.macro_slip_margin) or (
         rising and xi > sp and s_hat < -prot.falling_slope * max(mu, 0.05) / sp and s_hat < -s_std)
@@ -208,26 +233,32 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
         mode = Mode.ADHESION
     elif macro and mode in (Mode.ADHESION, Mode.PEAK_SEEKING):
         mode = Mode.MACRO_SLIP_RECOVERY
+        state = replace(state, slope=dither_slope_init(state.slope.history.shape[0]))  # a new curve
+        kappa = max(pk.setpoint_min / scale, min(kappa, sp / scale) * prot.recovery_backoff)
         sp = max(pk.setpoint_min, sp * prot.recovery_backoff)
     if mode == Mode.MACRO_SLIP_RECOVERY:
         torque = prot.recovery_torque * adhesion_torque
         if xi < prot.recovery_exit_ratio * sp:
             mode = Mode.PEAK_SEEKING
-            k = params.pi.schedule(model, speed, s_hat)
+            k = params.pi.schedule(model, speed, s_sched)
             integ = torque - k * params.pi.kp * (sp - xi)
     elif mode == Mode.ADHESION:
         torque = min(demand, torque + prot.torque_rate * dt)
         if xi_low > pk.engage_ratio * sp:
             mode = Mode.PEAK_SEEKING
-            k = params.pi.schedule(model, speed, s_hat)
+            k = params.pi.schedule(model, speed, s_sched)
             integ = torque - k * params.pi.kp * (sp - xi)
     if mode == Mode.PEAK_SEEKING:
-        torque, integ = _pi(replace(state, setpoint=sp, integrator=integ), xi, speed, s_hat, demand, params)
-        sp = float(np.clip(sp + _peak_rate(mu, s_hat, s_std, sp, params) * dt, pk.setpoint_min, pk.setpoint_max))
+        torque, integ = _pi(replace(state, setpoint=sp, integrator=integ), xi, speed, s_sched, demand, params,
+                            dither=0.0 if external else _dither(state.time, params))
+        if not external:
+            sp = float(np.clip(sp + _peak_rate(mu, s_hat, s_std, sp, params) * dt, pk.setpoint_min,
+                               pk.setpoint_max))
+            kappa = sp / scale
         if torque >= demand and xi < pk.engage_ratio * sp:
             mode = Mode.ADHESION
     torque = float(np.clip(min(torque, state.torque + prot.torque_rate * dt), 0.0, demand))
-    state = replace(state, mode=mode, setpoint=sp, torque=torque, integrator=integ, creepage=xi,
+    state = replace(state, mode=mode, setpoint=sp, kappa=kappa, torque=torque, integrator=integ, creepage=xi,
                     time=state.time + dt)
     return state, _outputs(state, params)
 

@@ -20,12 +20,13 @@ RATIO = 5  # plant steps per controller step
 
 @dataclass
 class Log:
-    """Per controller step (n,): time, true speed/creepage/mu/force/peak, controller outputs."""
+    """Per controller step (n,): time, true speed/creepage/mu/slope/force/peak, controller outputs."""
 
     t: list = field(default_factory=list)
     speed: list = field(default_factory=list)
     creepage: list = field(default_factory=list)
     mu: list = field(default_factory=list)
+    slope: list = field(default_factory=list)
     force: list = field(default_factory=list)
     peak_mu: list = field(default_factory=list)
     peak_xi: list = field(default_factory=list)
@@ -34,6 +35,7 @@ class Log:
     mu_est: list = field(default_factory=list)
     xi_est: list = field(default_factory=list)
     slope_est: list = field(default_factory=list)
+    slope_std: list = field(default_factory=list)
     setpoint: list = field(default_factory=list)
     mode: list = field(default_factory=list)
 
@@ -45,8 +47,13 @@ def run(duration: float, *, seed: int, controller: SlipController | None = None,
         demand: Callable[[float], float] = lambda t: 40e3,
         rail: Callable[[float], RailState] = lambda t: DRY_RAIL,
         drop: Callable[[float, str], bool] = lambda t, ch: False,
-        params: DriveParams | None = None, speed0: float = 0.0, peak_every: int = 20) -> dict[str, np.ndarray]:
-    """Run ``duration`` seconds; ``drop(t, channel)`` suppresses a frame (channel 'wheel'|'torque'|'radar')."""
+        params: DriveParams | None = None, speed0: float = 0.0, peak_every: int = 20,
+        oracle: bool = False) -> dict[str, np.ndarray]:
+    """Run ``duration`` seconds; ``drop(t, channel)`` suppresses a frame (channel 'wheel'|'torque'|'radar').
+
+    ``oracle``: the controller is handed the true peak creepage (:meth:`plant.drive.Drive.peak`, every step)
+    as its setpoint (``ControllerInputs.setpoint``): the upper bound the peak search is measured against.
+    """
     params = params or DriveParams()
     ctrl = controller or SlipController()
     rngs = [np.random.default_rng([seed, i]) for i in range(3)]
@@ -69,15 +76,17 @@ def run(duration: float, *, seed: int, controller: SlipController | None = None,
             out = drive.step(request, PLANT_DT)
         t = (k + 1) * RATIO * PLANT_DT
         d = demand(t)
-        c = ctrl.step(ControllerInputs(wheel_speed=got["wheel"], motor_torque=got["torque"],
-                                       ground_speed=got["radar"], demand=d))
-        request = c.torque_request
-        if k % peak_every == 0:
+        if oracle or k % peak_every == 0:
             peak = drive.peak()
+        c = ctrl.step(ControllerInputs(wheel_speed=got["wheel"], motor_torque=got["torque"],
+                                       ground_speed=got["radar"], demand=d,
+                                       setpoint=float(peak[1]) if oracle else None))
+        request = c.torque_request
         for name, value in (("t", t), ("speed", drive.state.speed), ("creepage", out.creepage),
-                            ("mu", out.traction_coeff), ("force", out.creep_force), ("peak_mu", peak[0]),
+                            ("mu", out.traction_coeff), ("slope", out.slope), ("force", out.creep_force), ("peak_mu", peak[0]),
                             ("peak_xi", peak[1]), ("demand", d), ("torque", request), ("mu_est", c.mu),
-                            ("xi_est", c.creepage), ("slope_est", c.slope), ("setpoint", c.setpoint),
+                            ("xi_est", c.creepage), ("slope_est", c.slope), ("slope_std", c.slope_std),
+                            ("setpoint", c.setpoint),
                             ("mode", int(c.mode))):
             getattr(log, name).append(value)
     return log.arrays()
