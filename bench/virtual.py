@@ -1,0 +1,41 @@
+"""python-can ``virtual`` buses for the lockstep bench: a transmit-only variant for nodes that receive nothing.
+
+python-can's :class:`can.interfaces.virtual.VirtualBus` copies every frame sent on a channel into the receive
+queue of every other bus on it. A node that consumes nothing and observes nothing (the driver/scenario node)
+would still get -- and have to drain -- a copy of every frame. :class:`TransmitOnlyVirtualBus` is a real
+``VirtualBus`` on the same channel whose own receive queue is taken off the channel: its :meth:`send` reaches
+every other bus exactly as before, nobody's frames are copied to it, and :meth:`recv` finds nothing.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import can
+from can.interfaces.virtual import VirtualBus, channels_lock
+
+
+class TransmitOnlyVirtualBus(VirtualBus):
+    """A :class:`~can.interfaces.virtual.VirtualBus` that transmits on ``channel`` and receives nothing.
+
+    Parameters are those of ``VirtualBus`` (``receive_own_messages`` is refused: there is no receive queue).
+    """
+
+    def __init__(self, channel: Any = "channel-0", **kwargs: Any) -> None:
+        if kwargs.get("receive_own_messages"):
+            raise can.CanInterfaceNotImplementedError("a transmit-only bus cannot receive its own messages")
+        super().__init__(channel=channel, **kwargs)
+        with channels_lock:  # python-can's lock over its channel table: the queue leaves the channel's list
+            self.channel.remove(self.queue)
+
+    def shutdown(self) -> None:
+        if self._open:
+            with channels_lock:  # back on the list, so that VirtualBus.shutdown removes it as its own
+                self.channel.append(self.queue)
+        super().shutdown()
+
+
+def lockstep_bus(channel: str, *, receives: bool, can_filters: list[dict[str, Any]] | None) -> can.BusABC:
+    """One node's bus on ``channel``: a ``VirtualBus`` keeping the frames' timestamps, filtered by
+    ``can_filters``, or a :class:`TransmitOnlyVirtualBus` when the node ``receives`` nothing."""
+    cls = VirtualBus if receives else TransmitOnlyVirtualBus
+    return cls(channel=channel, preserve_timestamps=True, receive_own_messages=False, can_filters=can_filters)
