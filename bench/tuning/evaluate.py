@@ -35,7 +35,7 @@ class ScenarioScore:
     scenario : scenario name
     utilisation : mean TrueMu / PeakMu over the run [-]
     mean_force : mean tractive force (PlantTruth.CreepForce) [N]
-    mu_rms : RMS of MuEstimate - TrueMu while moving [-] (NaN if never moving)
+    mu_rms : RMS of MuEstimate - TrueMu while moving [-] (None if never moving)
     spin_spell : longest spell with true creepage > 3 x the true peak creepage [s]
     wall_s : wall time of the run [s] (not compared: equal scores are equal whatever the machine)
     """
@@ -43,11 +43,11 @@ class ScenarioScore:
     scenario: str
     utilisation: float
     mean_force: float
-    mu_rms: float
+    mu_rms: float | None
     spin_spell: float
     wall_s: float = field(default=0.0, compare=False)
 
-    def to_dict(self) -> dict[str, float | str]:
+    def to_dict(self) -> dict[str, float | str | None]:
         return asdict(self)
 
 
@@ -155,7 +155,7 @@ def interim_metrics(path: str | os.PathLike[str], *, scenario: str) -> ScenarioS
     valid = peak_mu > 1e-3
     util = float(np.mean(truth["TrueMu"][valid] / peak_mu[valid])) if np.any(valid) else 0.0
     spin = _spell(t, (peak_xi > 0) & (truth["TrueCreepage"] > SPIN_FACTOR * peak_xi))
-    mu_rms = float("nan")
+    mu_rms = None
     est, vs = tr.get("AdhesionEstimate"), tr.get("VehicleSpeed")
     if est is not None and vs is not None and est["t"].size > 1 and vs["t"].size > 1:
         moving = np.interp(t, vs["t"], vs["GroundSpeed"]) > MOVING_SPEED

@@ -136,7 +136,7 @@ class DaskExecutor(_Closing):
             return []
         futures = self._client.map(fn, tasks, pure=False)
         with _bar(len(tasks), desc, self.progress) as bar:
-            for _ in distributed.as_completed(futures):
+            for _ in distributed.as_completed(futures, loop=self._client.loop):
                 bar.update(1)
         return self._client.gather(futures)
 

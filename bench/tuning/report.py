@@ -72,7 +72,7 @@ def summary_text(result: TuneResult, *, top: int = 5) -> str:
     for b, s in zip(base.scores, best.scores):
         for label, sc in (("baseline", b), (f"best #{best.index}", s)):
             lines.append(f"{sc.scenario:20} {label:9} {sc.utilisation:7.3f} {sc.mean_force / 1e3:9.2f} "
-                         f"{sc.mu_rms:7.4f} {sc.spin_spell:7.2f}")
+                         f"{'n/a' if sc.mu_rms is None else format(sc.mu_rms, '.4f'):>7} {sc.spin_spell:7.2f}")
     lines += ["", f"objective: baseline {base.objective:.4f} -> best {best.objective:.4f} "
               f"({best.objective - base.objective:+.4f})"]
     return "\n".join(lines)

@@ -30,7 +30,6 @@ oracle controller's in the same scenario (``force-ratio``: one extra oracle run 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
@@ -79,7 +78,7 @@ class Objective:
         else:
             base = score.utilisation
         penalty = self.spin_weight * max(0.0, score.spin_spell - self.spin_limit)
-        if math.isfinite(score.mu_rms):
+        if score.mu_rms is not None:
             penalty += self.mu_weight * max(0.0, score.mu_rms - self.mu_limit)
         return float(base - penalty)
 

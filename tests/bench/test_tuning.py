@@ -120,7 +120,7 @@ def test_objective_penalises_spin_spells_and_mu_error_beyond_their_limits() -> N
     assert obj.scenario_value(spin) == pytest.approx(0.9 - 0.2 * 1.0)
     mu = ScenarioScore("a", utilisation=0.9, mean_force=1e4, mu_rms=0.05, spin_spell=0.0)
     assert obj.scenario_value(mu) == pytest.approx(0.9 - 5.0 * 0.03)
-    still = ScenarioScore("a", utilisation=0.9, mean_force=1e4, mu_rms=float("nan"), spin_spell=0.0)
+    still = ScenarioScore("a", utilisation=0.9, mean_force=1e4, mu_rms=None, spin_spell=0.0)
     assert obj.scenario_value(still) == pytest.approx(0.9)
     assert obj.value([ok, spin]) == pytest.approx((0.9 + 0.7) / 2)
 
