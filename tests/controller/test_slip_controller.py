@@ -70,7 +70,7 @@ def test_dry_start_tractive_force_near_the_peak(dry_start) -> None:
     moving = dry_start["speed"] > 1.0
     ratio = float(np.mean(dry_start["mu"][moving]) / np.mean(dry_start["peak_mu"][moving]))
     print(f"mean F / F_peak once moving: {ratio:.4f}")
-    assert ratio >= 0.85   # regression guard; the brief targets 0.97, not reached yet (slope bias, see estimator)
+    assert ratio >= 0.97   # measured 0.988 (dither slope estimator, kappa setpoint); ratio to the oracle: test_peak_seeking
 
 
 def test_friction_drop_limits_spin() -> None:

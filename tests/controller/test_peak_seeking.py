@@ -1,0 +1,141 @@
+"""Peak seeking against the oracle in the plant-only closed loop, and the dither slope estimator.
+
+The oracle is the same controller handed the true peak creepage (Drive.peak) as its setpoint
+(``closed_loop.run(oracle=True)``): ratios are mean force of the peak search / mean force of the oracle run,
+same seed, same plant, whole run. Targets from the issue: >= 97 % in the dry start, >= 93 % through the
+low-adhesion patch (mu 0.35 -> 0.10 -> 0.35), estimator mu RMS <= 0.02 once moving, no spell above
+3x the optimal creepage longer than 0.5 s.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from closed_loop import run
+from controller.estimator import dither_lag_steps, dither_slope, dither_slope_init, dither_slope_step
+from controller.params import EstimatorParams, SlipControllerParams
+from controller.slip_controller import ControllerInputs, SlipController
+from plant.drive import DRY_RAIL, RailState
+
+EST = EstimatorParams()
+LAG = dither_lag_steps(0.4, EST.dt)
+LOW = RailState(friction=0.10)
+
+
+def _patch_rail(t: float) -> RailState:
+    return LOW if 3.0 <= t < 6.0 else DRY_RAIL
+
+
+def _longest_spell(r: dict[str, np.ndarray]) -> float:
+    """Longest time [s] with the true creepage above 3x the true optimal creepage."""
+    longest = cur = 0
+    for over in r["creepage"] > 3.0 * r["peak_xi"]:
+        cur = cur + 1 if over else 0
+        longest = max(longest, cur)
+    return longest * 0.005
+
+
+def _mu_rms(r: dict[str, np.ndarray]) -> float:
+    moving = r["speed"] > 1.0
+    return float(np.sqrt(np.mean((r["mu_est"][moving] - r["mu"][moving]) ** 2)))
+
+
+@pytest.fixture(scope="module")
+def dry() -> tuple[dict, dict]:
+    kw = dict(seed=21, demand=lambda t: 40e3 * min(1.0, 0.5 + t))
+    return run(10.0, **kw), run(10.0, oracle=True, **kw)
+
+
+@pytest.fixture(scope="module")
+def patch() -> tuple[dict, dict]:
+    kw = dict(seed=31, rail=_patch_rail, speed0=10.0)
+    return run(12.0, **kw), run(12.0, oracle=True, **kw)
+
+
+def test_dry_start_reaches_the_oracle(dry) -> None:
+    seek, oracle = dry
+    ratio = float(np.mean(seek["force"]) / np.mean(oracle["force"]))
+    print(f"dry start: force ratio to oracle {ratio:.4f}, mu RMS {_mu_rms(seek):.4f}")
+    assert ratio >= 0.97                      # target met (measured 0.994 with seed 21)
+    assert _mu_rms(seek) <= 0.02
+    assert _longest_spell(seek) <= 0.5
+
+
+def test_adhesion_patch_against_the_oracle(patch) -> None:
+    seek, oracle = patch
+    ratio = float(np.mean(seek["force"]) / np.mean(oracle["force"]))
+    spell = _longest_spell(seek)
+    print(f"adhesion patch: force ratio to oracle {ratio:.4f}, longest spell {spell:.3f} s, "
+          f"mu RMS {_mu_rms(seek):.4f}")
+    assert ratio >= 0.93                      # target met (measured 0.948 with seed 31)
+    assert spell <= 0.5
+    assert _mu_rms(seek) <= 0.02
+    low = (seek["t"] > 3.5) & (seek["t"] < 6.0)     # the setpoint follows the low peak (0.51 %) down
+    assert np.median(seek["setpoint"][low]) < 2.0 * np.median(seek["peak_xi"][low])
+
+
+def test_oracle_setpoint_is_used_as_given() -> None:
+    ctrl = SlipController()
+    for k in range(50):
+        out = ctrl.step(ControllerInputs(wheel_speed=20.2 + 1e-3 * k, motor_torque=30e3, ground_speed=10.0,
+                                         demand=35e3, setpoint=0.0123))
+    assert out.setpoint == pytest.approx(0.0123)
+    pk = SlipControllerParams().peak
+    out = ctrl.step(ControllerInputs(wheel_speed=20.2, motor_torque=30e3, ground_speed=10.0, demand=35e3,
+                                     setpoint=1.0))
+    assert out.setpoint == pk.setpoint_max
+
+
+def _loop_pairs(slope: float, n: int, rng: np.random.Generator, *, reaction: float = 0.8, noise_std: float = 1.5e-3):
+    """A loop that reacts to the noise of its creepage measurement: xi = r - reaction * noise."""
+    for k in range(n):
+        d = 0.15 if (k // LAG) % 2 == 0 else -0.15
+        noise = rng.normal(0.0, noise_std)
+        xi_true = 0.012 * (1 + d) - reaction * noise
+        yield 0.012 * d, xi_true + noise, 0.3 + slope * (xi_true - 0.012) + rng.normal(0.0, 5e-4)
+
+
+def test_dither_estimator_has_no_errors_in_variables_bias() -> None:
+    """A plain regression of mu on the noisy creepage sees 'xi up, mu down'; the instrument does not.
+
+    Dither +-0.0018 (var 3.24e-6), noise var 16e-6, reaction 0.8: OLS expects
+    s (var r - 0.8 * 0.2 var n) / (var r + 0.2^2 var n) = 8 (3.24 - 2.56) / (3.24 + 0.64) = 1.4.
+    """
+    rng = np.random.default_rng(4)
+    est = EstimatorParams(slope_tau=20.0)          # remember the whole 20 s sequence
+    state, xs, ms = dither_slope_init(LAG), [], []
+    for z, xi, mu in _loop_pairs(8.0, 4000, rng, noise_std=4e-3):
+        state = dither_slope_step(state, z, xi, mu, est)
+        xs.append(xi), ms.append(mu)
+    slope, std = dither_slope(state, est)
+    ols = np.polyfit(xs, ms, 1)[0]
+    print(f"IV slope {slope:.2f} +- {std:.2f}, OLS {ols:.2f} (true 8)")
+    assert std < 1.5 and slope == pytest.approx(8.0, abs=3 * std)
+    assert ols < 4.0                          # the bias the instrument removes is real in this loop
+
+
+@settings(max_examples=25, deadline=None)
+@given(offset_xi=st.floats(-0.01, 0.01), offset_mu=st.floats(-0.2, 0.2), seed=st.integers(0, 2**31))
+def test_dither_estimator_ignores_constant_offsets(offset_xi: float, offset_mu: float, seed: int) -> None:
+    """Lag-m differences: a constant creepage bias (radar scale error) or mu level does not move the slope."""
+    pairs = list(_loop_pairs(5.0, 400, np.random.default_rng(seed)))
+    a, b = dither_slope_init(LAG), dither_slope_init(LAG)
+    for z, xi, mu in pairs:
+        a = dither_slope_step(a, z, xi, mu, EST)
+        b = dither_slope_step(b, z, xi + offset_xi, mu + offset_mu, EST)
+    assert dither_slope(b, EST) == pytest.approx(dither_slope(a, EST), rel=1e-6, abs=1e-9)
+
+
+def test_inactive_steps_restart_the_differences() -> None:
+    """No difference spans an inactive step: after one, m steps pass before the sums move again."""
+    rng = np.random.default_rng(2)
+    state = dither_slope_init(LAG)
+    for z, xi, mu in _loop_pairs(5.0, 200, rng):
+        state = dither_slope_step(state, z, xi, mu, EST)
+    state = dither_slope_step(state, 0.0, 0.05, 0.1, EST, active=False)
+    frozen = (state.num, state.den)
+    for z, xi, mu in list(_loop_pairs(5.0, LAG, rng)):
+        state = dither_slope_step(state, z, xi, mu, EST)
+    assert (state.num, state.den) == frozen
