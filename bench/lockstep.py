@@ -242,15 +242,28 @@ def law_metadata(drive_params) -> dict[str, object]:
     return {"name": law.full_name, "params": params, "reference_friction": drive_params.reference_friction}
 
 
+def drive_metadata(drive_params) -> dict[str, object]:
+    """The plant parameters a recording's reader needs to interpret the frames (SI units): wheel radius,
+    inertia, mass per axle, wheel load, torque lag, v_reg, max torque, contact curvatures and steel."""
+    d = drive_params
+    return {"wheel_radius": d.wheel_radius, "inertia": d.inertia, "mass": d.mass, "wheel_load": d.wheel_load,
+            "torque_lag": d.torque_lag, "v_reg": d.v_reg, "max_torque": d.max_torque,
+            "curvature_x": d.curvature_x, "curvature_y": d.curvature_y,
+            "shear_modulus": d.material.shear_modulus, "poisson": d.material.poisson}
+
+
 def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None = None, codec=None,
                  dbc_file=None, progress: Callable[[float], None] | None = None,
-                 extra_metadata: dict[str, dict[str, object]] | None = None) -> ScenarioRun:
+                 extra_metadata: dict[str, dict[str, object]] | None = None,
+                 controller: Node | None = None) -> ScenarioRun:
     """Run ``scenario`` (a :class:`bench.scenario.Scenario`) in lockstep with driver, controller, plant and
     recorder nodes, recording every frame to ``out_path`` (MCAP).
 
     The recording carries the metadata records ``run`` (scenario, seed, duration, mode), ``scenario``,
-    ``creep_law`` (versioned name and parameters) and ``versions``; no wall-clock time is written, so the same
-    scenario, seed and duration give a byte-identical file.
+    ``creep_law`` (versioned name and parameters), ``drive`` (:func:`drive_metadata`) and ``versions``; no
+    wall-clock time is written, so the same scenario, seed and duration give a byte-identical file.
+    ``controller`` replaces the default controller node (the constant-creepage PI on the drive's radius and
+    torque limit), e.g. one that sweeps its setpoint (:mod:`bench.diagnose.sweep`).
     """
     from controller.creep_pi import CreepPIParams
 
@@ -269,14 +282,16 @@ def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None 
         "run": {"scenario": scenario.name, "seed": int(seed), "duration_s": duration, "mode": "lockstep"},
         "scenario": scenario.metadata(),
         "creep_law": law,
+        "drive": drive_metadata(d),
         "versions": package_versions(),
         **(extra_metadata or {}),
     }
     recorder = McapRecorder(out_path, codec.database, dbc_file=dbc_file, metadata=metadata)
     config = ControllerConfig(pi=CreepPIParams(wheel_radius=d.wheel_radius, max_torque=d.max_torque),
                               inertia=d.inertia, normal_load=2.0 * d.wheel_load)
-    nodes = [DriverNode(scenario, codec=codec), ControllerNode(config, codec=codec),
-             PlantNode(d, codec=codec, seed=seed), RecorderNode(recorder, codec=codec)]
+    nodes = [DriverNode(scenario, codec=codec), controller or ControllerNode(config, codec=codec),
+             PlantNode(d, codec=codec, seed=seed, state=scenario.initial_state()),
+             RecorderNode(recorder, codec=codec)]
     try:
         with LockstepBench(nodes) as bench:
             result = bench.run(duration, progress=progress)
