@@ -1,0 +1,337 @@
+"""Creep characteristics reconstructed from a bench recording (MCAP, or any python-can log with the DBC).
+
+The creep force is not measured on a vehicle: it follows from the wheel dynamics J dω/dt = T − μ N R with the
+measured axle torque T (``MotorFeedback.MotorTorque``) and wheel speed ω (``WheelSpeed``), and the creepage
+from ω and the ground speed v (``VehicleSpeed``, the 20 ms radar). Differentiating noisy ω is hopeless, so
+both come from the adhesion estimator's model run offline through the RTS smoother
+(:func:`controller.smoother.smooth_sequence`): state [ω, v, μ, dμ/dt], T the input, ω and v the measurements.
+
+Steps
+-----
+1. Frames: every frame of the three channels is decoded with the DBC (bad CRCs dropped and counted as
+   ``bad_frame``); nothing else is decoded -- the ``PlantTruth*`` channels, the bench's ground truth, are never
+   read here.
+2. Time base: the wheel-speed frames' times (5 ms). Each torque and radar frame goes to the step nearest its
+   arrival, the radar on every fourth step only: the smoother's model interpolates the 20 ms radar onto the
+   5 ms steps (exactly, in its linear model) and smooths it, and carries the radar's extra 15 ms latency in
+   its measurement row (``EstimatorParams.radar_lag``).
+3. Smoother on the controller's model (:class:`controller.params.WheelsetModel`) built from the recording's
+   ``drive`` metadata (wheel radius, inertia, mass per axle, wheel load: written by
+   :func:`bench.lockstep.run_scenario`); ``load`` (the wheel load [N], like ``bench creep --load``) and the
+   other keywords fill what the metadata lacks (logs of other formats carry none).
+4. Rows, one every ``period`` seconds (default 50 ms: neighbouring 5 ms steps of a smoothed sequence are
+   strongly correlated, and the diagnosis treats rows as independent): creepage ξ and traction coefficient
+   μ = F/N (axle force over axle load = wheel force over wheel load) from the smoothed state, the speed v.
+   A row describes the instant one wheel-speed latency (``latency``, default 5 ms) before its frame.
+5. Dropped rows, by reason: ``standstill`` (v < ``min_speed``), ``torque_transient`` (|dT/dt| above
+   ``max_torque_rate`` within ±``transient_window`` s: the 10 ms motor lag and the sample timing make the
+   force balance wrong there), ``warmup`` (the first ``warmup`` s, before the smoother has seen the radar),
+   ``uncertain`` (std of μ or ξ above ``max_mu_std`` / ``max_creepage_std``), then the table's own checks.
+6. Speed groups of ``group_width`` m/s (default 4 m/s, key ⌊v / width⌋): the diagnosis cross-validates across
+   them, so they must be wide enough to hold a full sweep each.
+
+Accuracy against the plant's truth (tests/bench/test_diagnose_recording.py, 8 s creep-sweep runs 0.2..10 %
+creepage, seed 1): RMS error of creepage about 4e-4 (0.04 % creepage) and of μ about 3e-3.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from controller.params import EstimatorParams, WheelsetModel
+from controller.smoother import SmoothResult, smooth_sequence
+from plant.errors import ParameterError, check_positive
+
+from ..codec import Codec, FrameError
+from .table import CreepTable, clean_table
+
+#: the three channels the reconstruction reads (message name -> signal name)
+CHANNELS: dict[str, str] = {"WheelSpeed": "WheelAngularSpeed", "MotorFeedback": "MotorTorque",
+                            "VehicleSpeed": "GroundSpeed"}
+#: recording suffixes read through the MCAP reader (others through python-can's LogReader)
+MCAP_SUFFIX = ".mcap"
+
+
+@dataclass(frozen=True)
+class ReconstructionOptions:
+    """What the reconstruction assumes where the recording says nothing, and how it filters.
+
+    Attributes
+    ----------
+    load : wheel normal load [N] (None: the recording's ``drive.wheel_load``; required for other logs)
+    wheel_radius, inertia, mass, torque_lag, v_reg : the drive, as in :class:`plant.drive.DriveParams`
+        [m, kg m^2, kg, s, m/s] (None: the recording's metadata, else the DriveParams defaults)
+    period : spacing of the table's rows [s]
+    latency : wheel-speed latency: a row describes the instant this long before its frame [s]
+    min_speed : rows below this ground speed are ``standstill`` [m/s]
+    max_torque_rate : |dT/dt| above this is a ``torque_transient`` [N m/s]
+    transient_window : rows this close to a transient are dropped too [s]
+    warmup : rows in the first seconds of the record are dropped [s]
+    max_mu_std, max_creepage_std : rows with a larger smoothed std are ``uncertain`` [-]
+    group_width : width of the speed groups [m/s]
+    """
+
+    load: float | None = None
+    wheel_radius: float | None = None
+    inertia: float | None = None
+    mass: float | None = None
+    torque_lag: float | None = None
+    v_reg: float | None = None
+    period: float = 0.05
+    latency: float = 0.005
+    min_speed: float = 1.0
+    max_torque_rate: float = 5e5
+    transient_window: float = 0.03
+    warmup: float = 0.2
+    max_mu_std: float = 0.02
+    max_creepage_std: float = 0.005
+    group_width: float = 4.0
+
+    def __post_init__(self) -> None:
+        for name in ("load", "wheel_radius", "inertia", "mass", "torque_lag", "v_reg"):
+            if getattr(self, name) is not None:
+                check_positive(name, getattr(self, name))
+        for name in ("period", "min_speed", "max_torque_rate", "max_mu_std", "max_creepage_std",
+                     "group_width"):
+            check_positive(name, getattr(self, name))
+        for name in ("latency", "transient_window", "warmup"):
+            if not getattr(self, name) >= 0.0:
+                raise ParameterError(f"{name}: expected >= 0 s, got {getattr(self, name)!r}")
+
+
+@dataclass(frozen=True)
+class Samples:
+    """The three channels on the wheel-speed time base, shape (n,) each; NaN where no frame arrived.
+
+    t : step times [s] (log time of the wheel-speed frames); torque [N m]; omega [rad/s]; speed [m/s];
+    bad_frames : frames of these channels refused (CRC, length, decode)
+    """
+
+    t: np.ndarray
+    torque: np.ndarray
+    omega: np.ndarray
+    speed: np.ndarray
+    bad_frames: int = 0
+
+    @property
+    def dt(self) -> float:
+        """Step of the time base [s]: the median wheel-speed frame interval."""
+        return float(np.median(np.diff(self.t)))
+
+
+@dataclass(frozen=True)
+class Reconstruction:
+    """A reconstructed creep characteristic and how it was obtained.
+
+    table : the kept rows as a :class:`CreepTable` (``dropped`` counts the refused rows by reason)
+    time_s : the instant each kept row describes [s], shape (len(table),)
+    mu_std, creepage_std : smoothed standard deviations of the kept rows, shape (len(table),)
+    model : the wheelset model the smoother ran on
+    metadata : the recording's metadata records (empty for non-MCAP logs)
+    """
+
+    table: CreepTable
+    time_s: np.ndarray
+    mu_std: np.ndarray
+    creepage_std: np.ndarray
+    model: WheelsetModel
+    metadata: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+
+
+# -- reading --------------------------------------------------------------------------------------------
+
+def read_metadata(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
+    """Metadata records of an MCAP recording, values parsed back from JSON; {} for other log formats."""
+    path = Path(path)
+    if path.suffix.lower() != MCAP_SUFFIX:
+        return {}
+    from ..recording import Recording, parse_metadata_value
+
+    return {name: {k: parse_metadata_value(v) for k, v in record.items()}
+            for name, record in Recording(path).metadata().items()}
+
+
+def read_samples(path: str | os.PathLike[str], *, dbc: str | os.PathLike[str] | None = None) -> Samples:
+    """Wheel speed, torque feedback and ground speed of a recording on the wheel-speed time base.
+
+    Any log :func:`bench.logs.read_log` reads (``.mcap`` and python-can's formats), decoded with ``dbc``
+    (default: the bench DBC). Only the three channels' frames are decoded.
+    """
+    from ..logs import read_log
+
+    codec = Codec.from_dbc(dbc)
+    ids = {codec.frame_id(name): name for name in CHANNELS}
+    series: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name in CHANNELS}
+    bad = 0
+    for msg in read_log(path):
+        name = ids.get(msg.arbitration_id)
+        if name is None or msg.is_extended_id:
+            continue
+        try:
+            frame = codec.decode(msg)
+        except FrameError:
+            bad += 1
+            continue
+        if not frame.crc_ok:
+            bad += 1
+            continue
+        times, values = series[name]
+        times.append(float(msg.timestamp))
+        values.append(float(frame.signals[CHANNELS[name]]))
+    t_w = np.asarray(series["WheelSpeed"][0])
+    if t_w.size < 3 or not series["MotorFeedback"][0] or not series["VehicleSpeed"][0]:
+        counts = {name: len(series[name][0]) for name in CHANNELS}
+        raise ParameterError(f"{path}: expected WheelSpeed, MotorFeedback and VehicleSpeed frames, got {counts}")
+    order = np.argsort(t_w, kind="stable")
+    t_w = t_w[order]
+    omega = np.asarray(series["WheelSpeed"][1])[order]
+    return Samples(t=t_w, torque=_on_steps(t_w, *series["MotorFeedback"]), omega=omega,
+                   speed=_on_steps(t_w, *series["VehicleSpeed"]), bad_frames=bad)
+
+
+def _on_steps(t_steps: np.ndarray, times: list[float], values: list[float]) -> np.ndarray:
+    """Values placed on the step nearest their time (later frames win a shared step), NaN elsewhere."""
+    out = np.full(t_steps.shape, np.nan)
+    t = np.asarray(times)
+    idx = np.clip(np.searchsorted(t_steps, t), 1, t_steps.size - 1)
+    idx = np.where(np.abs(t - t_steps[idx - 1]) <= np.abs(t - t_steps[idx]), idx - 1, idx)
+    out[idx] = np.asarray(values)
+    return out
+
+
+# -- model ----------------------------------------------------------------------------------------------
+
+def wheelset_model(metadata: Mapping[str, Mapping[str, Any]], options: ReconstructionOptions,
+                   *, source: str = "recording") -> WheelsetModel:
+    """The smoother's model: options first, then the recording's ``drive`` record, then DriveParams defaults.
+
+    Raises ParameterError when the wheel load is in neither (a log without metadata needs ``load``).
+    """
+    from plant.drive import DriveParams
+
+    drive = dict(metadata.get("drive", {}))
+    defaults = DriveParams()
+
+    def pick(name: str) -> float:
+        value = getattr(options, name)
+        if value is None:
+            value = drive.get(name, getattr(defaults, name))
+        return float(value)
+
+    load = options.load if options.load is not None else drive.get("wheel_load")
+    if load is None:
+        raise ParameterError(f"{source}: the wheel normal load is not in the recording's metadata; "
+                             f"give it (--load N, the load of one wheel)")
+    return WheelsetModel(wheel_radius=pick("wheel_radius"), inertia=pick("inertia"),
+                         axle_load=2.0 * float(load), vehicle_mass=pick("mass"),
+                         torque_lag=pick("torque_lag"), v_reg=pick("v_reg"))
+
+
+# -- reconstruction -------------------------------------------------------------------------------------
+
+def reconstruct(samples: Samples, model: WheelsetModel, options: ReconstructionOptions = ReconstructionOptions(),
+                *, source: str = "") -> tuple[CreepTable, np.ndarray, np.ndarray, np.ndarray]:
+    """Smooth ``samples`` on ``model`` and cut the rows (module docstring, steps 3-6).
+
+    Returns
+    -------
+    table, and for its kept rows: time [s], std of μ [-], std of ξ [-] (each (len(table),))
+    """
+    dt = samples.dt
+    est = EstimatorParams(dt=dt)
+    smooth: SmoothResult = smooth_sequence(samples.torque, samples.omega, samples.speed, model, est)
+    stride = max(1, int(round(options.period / dt)))
+    rows = np.arange(0, samples.t.size, stride)
+    t = samples.t[rows] - options.latency
+    speed = smooth.x_smoothed[rows, 1]
+    mu = smooth.mu[rows]
+    xi = smooth.creepage[rows]
+    mu_std = np.sqrt(np.maximum(smooth.P_smoothed[rows, 2, 2], 0.0))
+    xi_std = np.sqrt(np.maximum(np.array([_creepage_var(smooth, k, model) for k in rows]), 0.0))
+    reasons = _drop_reasons(samples, rows, speed, xi, mu, mu_std, xi_std, options)
+    counts = {reason: int(mask.sum()) for reason, mask in reasons.items() if mask.any()}
+    keep = ~np.any(list(reasons.values()), axis=0)
+    if not keep.any():
+        raise ParameterError(f"{source or 'recording'}: no usable rows (dropped {counts})")
+    group = np.floor(np.abs(speed[keep]) / options.group_width).astype(np.int64)
+    n = int(keep.sum())
+    cols = {"speed_mps": speed[keep], "creepage": xi[keep], "traction_coeff": mu[keep],
+            "normal_load_N": np.full(n, model.axle_load / 2.0), "wheel_radius_m": np.full(n, model.wheel_radius)}
+    table = clean_table(cols, source=source, group=group, dropped=counts)  # drops nothing: checked above
+    return table, t[keep], mu_std[keep], xi_std[keep]
+
+
+def _creepage_var(smooth: SmoothResult, k: int, model: WheelsetModel) -> float:
+    from controller.estimator import creepage
+
+    return creepage(smooth.x_smoothed[k], smooth.P_smoothed[k], model)[1]
+
+
+def _drop_reasons(samples: Samples, rows: np.ndarray, speed: np.ndarray, xi: np.ndarray, mu: np.ndarray,
+                  mu_std: np.ndarray, xi_std: np.ndarray, options: ReconstructionOptions) -> dict[str, np.ndarray]:
+    """Masks over ``rows`` per reason; a row counts under the first reason that applies."""
+    t = samples.t
+    rate = np.abs(np.gradient(_held(samples.torque), t))
+    # a row is transient when a step within +-window of it is: count of fast steps over [t - w, t + w]
+    fast = np.concatenate([[0], np.cumsum(rate > options.max_torque_rate)])
+    lo = np.searchsorted(t, t[rows] - options.transient_window, side="left")
+    hi = np.searchsorted(t, t[rows] + options.transient_window, side="right")
+    masks = {
+        "warmup": t[rows] - t[0] < options.warmup,
+        "standstill": ~(np.abs(speed) >= options.min_speed),
+        "torque_transient": fast[hi] - fast[lo] > 0,
+        "uncertain": ~((mu_std <= options.max_mu_std) & (xi_std <= options.max_creepage_std)),
+        "creepage_range": ~((np.abs(xi) <= 1.0) & np.isfinite(mu)),
+    }
+    taken = np.zeros(rows.shape, dtype=bool)
+    first: dict[str, np.ndarray] = {}
+    for reason, mask in masks.items():
+        first[reason] = mask & ~taken
+        taken |= mask
+    return first
+
+
+def _held(values: np.ndarray) -> np.ndarray:
+    """NaN entries replaced by the last finite value (leading NaNs by the first finite one)."""
+    finite = np.isfinite(values)
+    idx = np.where(finite, np.arange(values.size), 0)
+    np.maximum.accumulate(idx, out=idx)
+    out = values[idx]
+    first = values[finite][0] if finite.any() else 0.0
+    return np.where(np.arange(values.size) < np.argmax(finite), first, out)
+
+
+def read_recording(path: str | os.PathLike[str], *, dbc: str | os.PathLike[str] | None = None,
+                   options: ReconstructionOptions = ReconstructionOptions()) -> Reconstruction:
+    """Reconstruct the creep characteristic of the recording ``path`` (module docstring).
+
+    Parameters
+    ----------
+    path : ``.mcap`` recording of this bench, or any python-can log (``.asc``, ``.blf``, ``.log``, ``.csv``...)
+    dbc : DBC to decode it with (default: the bench's)
+    options : model values missing from the metadata (``load`` for logs without any) and the filters
+
+    Raises
+    ------
+    ParameterError / LogError / RecordingError : unreadable file, missing channels, missing load, no usable row.
+    """
+    metadata = read_metadata(path)
+    model = wheelset_model(metadata, options, source=str(path))
+    samples = read_samples(path, dbc=dbc)
+    table, t, mu_std, xi_std = reconstruct(samples, model, options, source=str(path))
+    if samples.bad_frames:
+        table = CreepTable(**table.as_columns(), dropped={**table.dropped, "bad_frame": samples.bad_frames},
+                           source=table.source)
+    return Reconstruction(table=table, time_s=t, mu_std=mu_std, creepage_std=xi_std, model=model,
+                          metadata=metadata)
+
+
+def read_recording_table(path: str | os.PathLike[str], *, dbc: str | os.PathLike[str] | None = None,
+                         load: float | None = None) -> CreepTable:
+    """The :class:`CreepTable` of a recording, the entry point for ``bench diagnose DATA``: ``.mcap`` or any
+    python-can log (with ``dbc``); ``load`` [N, one wheel] where the recording does not carry it."""
+    return read_recording(path, dbc=dbc, options=ReconstructionOptions(load=load)).table
