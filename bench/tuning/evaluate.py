@@ -1,9 +1,11 @@
 """One evaluation of a sweep: a candidate parameter set on one scenario, in lockstep, scored from its recording.
 
 :func:`evaluate` is the unit of work the executors ship to worker processes (or Dask workers): a top-level
-function of a picklable :class:`EvalTask` returning a :class:`ScenarioScore`. It runs the scenario with
-:func:`bench.lockstep.run_scenario` (the slip controller with the candidate's parameters, through the
-controller node's ``controller`` / ``controller_params`` options), reads the MCAP recording back and scores it.
+function of a picklable :class:`EvalTask` returning a :class:`ScenarioScore`. A task carries the candidate's
+searched values only (``{"pi.kp": 31.0, ...}``); the worker applies them on top of the controller's defaults
+calibrated for the scenario's vehicle (the same defaults ``bench run --controller NAME`` uses), runs the
+scenario in lockstep with that controller on the bus (:mod:`bench.baselines`), reads the MCAP recording
+back and scores it.
 
 The scores come from :mod:`bench.metrics` when that module is present; until then (and as a fallback) from
 :func:`interim_metrics` below -- INTERIM, a small stand-in over :func:`bench.summary.load_trace`, to be
@@ -17,8 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from controller.params import SlipControllerParams, params_from_dict, params_to_dict
 from plant.errors import BenchError
+
+from .space import with_values
 
 #: the vehicle counts as moving above this radar speed [m/s] (mu error is scored only then)
 MOVING_SPEED = 1.0
@@ -59,7 +62,7 @@ class EvalTask:
     ----------
     candidate : index of the candidate in the sweep
     scenario : registered scenario name
-    params : nested dict of SlipControllerParams (``None``: the controller's own defaults)
+    values : searched values ``{dotted path: value}`` applied on the calibrated defaults (``None``: none)
     controller : controller name for the controller node (``peak-seeking``; ``oracle`` for the reference)
     duration : simulated seconds (``None``: the scenario's)
     seed : seed of the run's sensor noise
@@ -69,7 +72,7 @@ class EvalTask:
 
     candidate: int
     scenario: str
-    params: dict | None
+    values: dict[str, float] | None
     controller: str
     duration: float | None
     seed: int
@@ -85,32 +88,38 @@ class EvalTask:
 BENCH_DEFAULT = "bench-default"
 
 
-def _controller_options(task: EvalTask, codec) -> dict[str, object]:
-    """Keyword options of run_scenario that put the task's controller (and parameters) on the bus."""
-    if task.controller == BENCH_DEFAULT and task.params is None:
-        return {}
-    # The slip controller's node with parameters comes with the controller-node integration (bench run
-    # --controller NAME --controller-params FILE); until it lands there is nothing to put the parameters in.
-    raise BenchError(f"bench tune: controller {task.controller!r} with parameters needs the slip controller in "
-                     "the bench's controller node, which is not integrated yet")
+def _run(task: EvalTask, scenario, codec) -> None:
+    """Run ``task`` in lockstep with its controller, recording to ``task.path``."""
+    metadata = {"tuning": {"candidate": task.candidate, "controller": task.controller, **(task.values or {})}}
+    if task.controller == BENCH_DEFAULT and task.values is None:
+        from ..lockstep import run_scenario
+
+        run_scenario(scenario, out_path=task.path, seed=task.seed, duration_s=task.duration, codec=codec,
+                     extra_metadata=metadata)
+        return
+    try:
+        from ..baselines import controller_params, run_with_controller
+    except ImportError as err:
+        raise BenchError(f"bench tune: controller {task.controller!r} needs the slip controller in the bench's "
+                         "controller node (bench.baselines), which is not integrated yet") from err
+    params = controller_params(task.controller, scenario.drive, None)
+    if task.values:
+        params = with_values(params, task.values)
+    run_with_controller(scenario, task.controller, out_path=task.path, seed=task.seed, duration_s=task.duration,
+                        codec=codec, params=params, extra_metadata=metadata)
 
 
 def evaluate(task: EvalTask) -> ScenarioScore:
     """Run ``task`` in lockstep and score its recording (the worker function; deterministic per task)."""
     import time
 
-    from ..lockstep import run_scenario
-    from ..scenario import get_scenario
-
     from ..codec import Codec
+    from ..scenario import get_scenario
 
     scenario = get_scenario(task.scenario)
     Path(task.workdir).mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()  # wall time is reported, never used in a decision
-    codec = Codec.from_dbc(None)
-    run_scenario(scenario, out_path=task.path, seed=task.seed, duration_s=task.duration, codec=codec,
-                 extra_metadata={"tuning": {"candidate": task.candidate, "controller": task.controller}},
-                 **_controller_options(task, codec))
+    _run(task, scenario, Codec.from_dbc(None))
     try:
         score = score_recording(task.path, scenario=task.scenario)
     finally:
@@ -164,8 +173,3 @@ def interim_metrics(path: str | os.PathLike[str], *, scenario: str) -> ScenarioS
             mu_rms = float(np.sqrt(np.mean(err ** 2)))
     return ScenarioScore(scenario=scenario, utilisation=util, mean_force=float(np.mean(truth["CreepForce"])),
                          mu_rms=mu_rms, spin_spell=spin)
-
-
-def task_params(params: SlipControllerParams | None) -> dict | None:
-    """The nested dict form of ``params`` an :class:`EvalTask` carries."""
-    return None if params is None else params_to_dict(params)

@@ -38,7 +38,7 @@ import numpy as np
 
 from plant.errors import ParameterError, check_range
 
-from .evaluate import EvalTask, ScenarioScore, evaluate, task_params
+from .evaluate import EvalTask, ScenarioScore, evaluate
 from .executor import Executor
 from .space import SearchSpace
 
@@ -191,7 +191,7 @@ def reflect(u: np.ndarray) -> np.ndarray:
 
 def _tasks(units: np.ndarray, first: int, space: SearchSpace, scenarios: Sequence[str], *, duration: float | None,
            seed: int, workdir: str, keep: bool) -> list[EvalTask]:
-    return [EvalTask(candidate=first + i, scenario=s, params=task_params(space.to_params(u)),
+    return [EvalTask(candidate=first + i, scenario=s, values=space.values(u),
                      controller="peak-seeking", duration=duration, seed=seed, workdir=workdir, keep=keep)
             for i, u in enumerate(units) for s in scenarios]
 
@@ -215,7 +215,7 @@ def run_search(space: SearchSpace, scenarios: Sequence[str], *, executor: Execut
 
     oracle: dict[str, float] = {}
     if objective.kind == "force-ratio":
-        ref = [EvalTask(candidate=-1, scenario=s, params=None, controller="oracle", **common) for s in scenarios]
+        ref = [EvalTask(candidate=-1, scenario=s, values=None, controller="oracle", **common) for s in scenarios]
         oracle = {s.scenario: s.mean_force for s in executor.map(evaluate_fn, ref, desc="oracle")}
 
     candidates: list[Candidate] = []

@@ -40,6 +40,14 @@ def _set(params: Any, path: str, value: float) -> Any:
     return dataclasses.replace(params, **{head: _set(getattr(params, head), rest, value)})
 
 
+def with_values(params: SlipControllerParams, values: dict[str, float]) -> SlipControllerParams:
+    """``params`` with the fields named by dotted paths set to ``values`` (validated by the dataclasses)."""
+    for path, value in values.items():
+        _get(params, path)
+        params = _set(params, path, float(value))
+    return params
+
+
 @dataclass(frozen=True)
 class Dimension:
     """One searched parameter.
@@ -114,10 +122,7 @@ class SearchSpace:
 
     def to_params(self, u: np.ndarray) -> SlipControllerParams:
         """Full parameter set at the unit point ``u`` of shape (d,) (validated by the dataclasses)."""
-        params = self.base
-        for path, value in self.values(u).items():
-            params = _set(params, path, value)
-        return params
+        return with_values(self.base, self.values(u))
 
     def base_point(self) -> np.ndarray:
         """Unit point of the base parameters, shape (d,), clipped into the cube."""

@@ -27,14 +27,14 @@ KP_OPT, KI_OPT = 30.0, 100.0
 
 
 def synthetic_score(task: EvalTask) -> ScenarioScore:
-    """Utilisation peaked at (KP_OPT, KI_OPT) in log space; a spin spell for kp > 70; mu error from mu_jerk."""
-    pi = task.params["pi"]
-    lk, li = math.log(pi["kp"] / KP_OPT), math.log(pi["ki"] / KI_OPT)
+    """Utilisation peaked at (KP_OPT, KI_OPT) in log space; a spin spell for kp > 70; mu error for ki > KI_OPT."""
+    kp, ki = task.values["pi.kp"], task.values["pi.ki"]
+    lk, li = math.log(kp / KP_OPT), math.log(ki / KI_OPT)
     util = 0.95 - 0.05 * lk ** 2 - 0.05 * li ** 2
     offset = 0.0 if task.scenario == "dry-start-v1" else 0.1
     return ScenarioScore(scenario=task.scenario, utilisation=util - offset, mean_force=5e4 * util,
-                         mu_rms=task.params["estimator"]["mu_jerk"] / 1000.0,
-                         spin_spell=2.0 if pi["kp"] > 70 else 0.0)
+                         mu_rms=0.01 + 0.1 * max(0.0, li),
+                         spin_spell=2.0 if kp > 70 else 0.0)
 
 
 SPACE2 = DEFAULT_SPACE.restrict(["pi.kp", "pi.ki"])

@@ -13,7 +13,7 @@ from plant.errors import BenchError, ParameterError
 
 def _tasks(workdir: Path) -> list[EvalTask]:
     # two scenarios x two seeds, 1 s each: short, but the train moves and the noise differs per seed
-    return [EvalTask(candidate=i, scenario=s, params=None, controller=BENCH_DEFAULT, duration=1.0, seed=seed,
+    return [EvalTask(candidate=i, scenario=s, values=None, controller=BENCH_DEFAULT, duration=1.0, seed=seed,
                      workdir=str(workdir))
             for i, (s, seed) in enumerate([("dry-start-v1", 1), ("wet-to-dry-v1", 1), ("dry-start-v1", 2),
                                            ("wet-to-dry-v1", 2)])]
@@ -48,7 +48,7 @@ def test_dask_local_cluster_gives_the_serial_scores(serial: list, tmp_path: Path
             assert ex.workers == 1
             assert ex.map(evaluate, _tasks(tmp_path)) == serial
             with pytest.raises(ParameterError, match="scenario"):  # a worker's error reaches the caller
-                ex.map(evaluate, [EvalTask(candidate=0, scenario="nope-v1", params=None,
+                ex.map(evaluate, [EvalTask(candidate=0, scenario="nope-v1", values=None,
                                            controller=BENCH_DEFAULT, duration=0.1, seed=0,
                                            workdir=str(tmp_path))])
 
@@ -60,7 +60,7 @@ def test_unreachable_dask_scheduler_is_a_bench_error() -> None:
 
 
 def test_kept_recording_scores_the_same_when_read_again(tmp_path: Path) -> None:
-    task = EvalTask(candidate=7, scenario="dry-start-v1", params=None, controller=BENCH_DEFAULT, duration=1.0,
+    task = EvalTask(candidate=7, scenario="dry-start-v1", values=None, controller=BENCH_DEFAULT, duration=1.0,
                     seed=3, workdir=str(tmp_path), keep=True)
     score = evaluate(task)
     assert task.path.exists()
