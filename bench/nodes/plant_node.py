@@ -17,7 +17,7 @@ from typing import Mapping
 
 import numpy as np
 
-from plant.drive import DRY_RAIL, Drive, DriveParams, RailState
+from plant.drive import DRY_RAIL, Drive, DriveParams, DriveState, RailState
 from plant.peak import creep_peak
 from plant.sensors import GROUND_SPEED, MOTOR_TORQUE, WHEEL_SPEED, Sensor, SensorParams
 
@@ -44,6 +44,8 @@ class PlantNode(Node):
         Seed of the sensor noise (one ``numpy.random.Generator``).
     rail : RailState
         Rail condition until the first ``RailCondition`` frame.
+    state : DriveState
+        Initial state of the drive (default: at rest, cold).
     step : float
         Integration step [s].
     command_timeout : float, optional
@@ -57,6 +59,7 @@ class PlantNode(Node):
     """
 
     def __init__(self, params: DriveParams, *, codec: Codec, seed: int = 0, rail: RailState = DRY_RAIL,
+                 state: DriveState = DriveState(),
                  step: float = 1e-3, command_timeout: float | None = None,
                  sensors: Mapping[str, SensorParams] = {}, name: str = "Plant",
                  timeout_factor: float = DEFAULT_TIMEOUT_FACTOR) -> None:
@@ -65,7 +68,7 @@ class PlantNode(Node):
         if command_timeout is not None:
             self.supervise("TractionCommand", command_timeout)
         self.params = params
-        self.drive = Drive(params, rail=rail)
+        self.drive = Drive(params, state, rail=rail)
         rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3)]
         self.sensors = {"WheelSpeed": Sensor(sensors.get("WheelSpeed", WHEEL_SPEED), rngs[0]),
                         "MotorFeedback": Sensor(sensors.get("MotorFeedback", MOTOR_TORQUE), rngs[1]),
@@ -77,7 +80,7 @@ class PlantNode(Node):
         self._dt = self._step_ns / 1e9
         self._last_step_ns = 0
         self._peak_cache: tuple[object, tuple[float, float]] | None = None
-        self.outputs = Drive(params, rail=rail).step(0.0, self._dt)
+        self.outputs = Drive(params, state, rail=rail).step(0.0, self._dt)
         self._every(step, self._integrate)
         self._send_cyclic("WheelSpeed", "MotorFeedback", "VehicleSpeed", "PlantTruth", "PlantTruthPeak")
 
