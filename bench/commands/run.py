@@ -23,6 +23,13 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="simulated seconds (default: the scenario's duration)")
     p.add_argument("--seed", type=int, default=0, help="seed of every random draw (sensor noise), default 0")
+    p.add_argument("--list-scenarios", action="store_true", help="list the registered scenarios and exit")
+    p.add_argument("--controller", default="peak-seeking",
+                   help="controller name: peak-seeking (default), constant-creepage, creep-speed, oracle (the "
+                        "upper bound: the only one that reads the plant truth PlantTruthPeak)")
+    p.add_argument("--controller-params", type=Path, default=None, metavar="FILE",
+                   help="the controller's parameters as JSON (default: its defaults calibrated for the scenario's "
+                        "vehicle)")
     p.add_argument("--law", default=None, help="creep law name (default: the scenario's, she-thermal)")
     p.add_argument("--out", type=Path, default=Path("logs"), metavar="DIR", help="output directory (logs/)")
     add_dbc_option(p)
@@ -41,7 +48,12 @@ def run(args: argparse.Namespace) -> int:
     if args.interface != "virtual":
         raise ParameterError(f"--interface: the lockstep mode runs on python-can's virtual interface, got "
                              f"{args.interface!r} (other interfaces need --realtime)")
-    from ..lockstep import run_scenario
+    if getattr(args, "list_scenarios", False):
+        from ..scenario import describe_scenarios
+
+        print(describe_scenarios())
+        return 0
+    from ..baselines import controller_params, run_with_controller
     from ..plots import plot_run
     from ..summary import load_trace, summarize
 
@@ -66,8 +78,9 @@ def run(args: argparse.Namespace) -> int:
 
     start = time.perf_counter()
     try:
-        done = run_scenario(scenario, out_path=path, seed=args.seed, duration_s=duration, dbc_file=args.dbc,
-                            progress=progress)
+        done = run_with_controller(scenario, args.controller, out_path=path, seed=args.seed, duration_s=duration,
+                                   dbc_file=args.dbc, progress=progress,
+                                   params=controller_params(args.controller, scenario.drive, args.controller_params))
     finally:
         bar.close()
     wall = time.perf_counter() - start
@@ -88,4 +101,7 @@ def run(args: argparse.Namespace) -> int:
                  wheel_radius=scenario.drive.wheel_radius)
         print(f"plot      {png}")
     print(summary)
+    from ..metrics import metrics_from_recording
+
+    print(metrics_from_recording(path))
     return 0

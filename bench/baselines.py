@@ -1,0 +1,86 @@
+"""Controllers on the bench: calibration for a scenario's vehicle, parameter files, the controller node.
+
+The controllers themselves are pure and live in :mod:`controller.baselines` (registry: ``peak-seeking``,
+``constant-creepage``, ``creep-speed``, ``oracle``). Here the bench side: the nominal model of a controller is
+calibrated from the scenario's :class:`plant.drive.DriveParams` (what a commissioning engineer would enter:
+wheel radius, inertia, axle load, mass per axle, torque lag, torque at 100 % demand) unless a parameter file is
+given, which is then used as it is (``bench run --controller-params FILE``, the file ``bench tune`` writes).
+"""
+from __future__ import annotations
+
+import json
+import os
+from typing import Any
+
+from controller.baselines import get_controller, list_controllers, params_json
+from controller.params import WheelsetModel
+from plant.drive import DriveParams
+from plant.errors import ParameterError
+
+from .codec import Codec
+from .nodes.controller_node import ControllerConfig, ControllerNode
+
+#: the default controller of ``bench run``
+DEFAULT_CONTROLLER = "peak-seeking"
+#: controllers in the order ``bench compare`` reports them
+COMPARED = ("peak-seeking", "constant-creepage", "creep-speed", "oracle")
+
+
+def nominal_model(drive: DriveParams) -> WheelsetModel:
+    """The controller's nominal wheelset model of ``drive`` (axle load = both wheels)."""
+    return WheelsetModel(wheel_radius=drive.wheel_radius, inertia=drive.inertia, axle_load=2.0 * drive.wheel_load,
+                         vehicle_mass=drive.mass, torque_lag=drive.torque_lag, v_reg=drive.v_reg)
+
+
+def calibrated_params(name: str, drive: DriveParams) -> Any:
+    """Default parameters of controller ``name`` with the nominal model and torque limit of ``drive``."""
+    return get_controller(name).default_params(model=nominal_model(drive), max_torque=drive.max_torque)
+
+
+def load_controller_params(name: str, path: str | os.PathLike[str]) -> Any:
+    """Parameters of controller ``name`` from a JSON file (missing keys: defaults; unknown keys raise)."""
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except json.JSONDecodeError as err:
+        raise ParameterError(f"--controller-params {os.fspath(path)}: not valid JSON ({err})") from err
+    return get_controller(name).params_from(data)
+
+
+def controller_params(name: str, drive: DriveParams, path: str | os.PathLike[str] | None = None) -> Any:
+    """The parameters a run uses: from ``path`` when given, else calibrated for ``drive``."""
+    return calibrated_params(name, drive) if path is None else load_controller_params(name, path)
+
+
+def controller_node(name: str, drive: DriveParams, *, codec: Codec, params: Any = None) -> ControllerNode:
+    """The controller node running ``name`` (``params`` default: calibrated for ``drive``)."""
+    if params is None:
+        params = calibrated_params(name, drive)
+    return ControllerNode(ControllerConfig(), codec=codec, controller=name, controller_params=params)
+
+
+def controller_metadata(name: str, params: Any) -> dict[str, object]:
+    """The recording's ``controller`` metadata record: name, whether it reads plant truth, parameters."""
+    spec = get_controller(name)
+    return {"name": name, "reads_truth_peak": spec.reads_truth_peak, "description": spec.description,
+            "params": params_json(params)}
+
+
+def run_with_controller(scenario, name: str = DEFAULT_CONTROLLER, *, out_path, params: Any = None,
+                        seed: int = 0, duration_s: float | None = None, codec: Codec | None = None,
+                        dbc_file=None, progress=None):
+    """:func:`bench.lockstep.run_scenario` with controller ``name`` (``params`` default: calibrated for the
+    scenario's drive); the recording's ``controller`` metadata names it and its parameters."""
+    from .lockstep import run_scenario
+
+    codec = codec or Codec.from_dbc(dbc_file)
+    if params is None:
+        params = calibrated_params(name, scenario.drive)
+    node = controller_node(name, scenario.drive, codec=codec, params=params)
+    return run_scenario(scenario, out_path=out_path, seed=seed, duration_s=duration_s, codec=codec,
+                        dbc_file=dbc_file, progress=progress, controller=node,
+                        extra_metadata={"controller": controller_metadata(name, params)})
+
+
+__all__ = ["COMPARED", "DEFAULT_CONTROLLER", "calibrated_params", "controller_metadata", "controller_node",
+           "controller_params", "list_controllers", "load_controller_params", "nominal_model", "run_with_controller"]

@@ -1,0 +1,263 @@
+"""``bench compare``: every controller on every scenario in lockstep; one table, plots, JSON, the issue's targets.
+
+Each (scenario, controller) pair is one lockstep run in a worker process (``concurrent.futures``
+ProcessPoolExecutor, 2 workers by default), recorded to ``DIR/<scenario>--<controller>.mcap`` and measured by
+:mod:`bench.metrics`. The force ratio to the oracle is a controller's mean tractive force over the oracle's in
+the same scenario (same seed). JSON (``--json``)::
+
+    {"scenarios": {SCENARIO: {CONTROLLER: {"mean_tractive_force_N", "force_ratio_to_oracle", "utilisation",
+                                            "mu_rms_error", "max_creepage_over_optimum", "recovery_time_s"}}}}
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from plant.errors import ParameterError
+
+#: the JSON keys per controller, in order
+KEYS = ("mean_tractive_force_N", "force_ratio_to_oracle", "utilisation", "mu_rms_error",
+        "max_creepage_over_optimum", "recovery_time_s")
+#: the suite compared by default
+DEFAULT_SCENARIOS = ("dry-start-v1", "adhesion-patch-v1", "wet-to-dry-v1", "high-speed-v1", "long-climb-v1")
+
+
+def add_subparser(subparsers: argparse._SubParsersAction) -> None:
+    from ..baselines import COMPARED
+
+    p = subparsers.add_parser(
+        "compare", help="run every controller on every scenario and compare them to the oracle",
+        description="Lockstep runs of controllers x scenarios in parallel processes; prints one table and the "
+                    "issue's targets (PASS/MISS), writes a PNG per scenario, a bar chart of the force ratio to "
+                    "the oracle and, with --json, the figures as JSON.")
+    p.add_argument("--scenarios", nargs="+", default=list(DEFAULT_SCENARIOS), metavar="NAME",
+                   help=f"scenarios (default: {' '.join(DEFAULT_SCENARIOS)})")
+    p.add_argument("--controllers", nargs="+", default=list(COMPARED), metavar="NAME",
+                   help=f"controllers (default: {' '.join(COMPARED)}; the oracle is needed for the force ratio)")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="simulated seconds of every run (default: each scenario's duration)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise, the same for every run")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--out", type=Path, default=Path("logs/compare"), metavar="DIR",
+                   help="recordings and plots (default logs/compare)")
+    p.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the figures as JSON")
+    p.add_argument("--no-plot", action="store_true", help="skip the PNGs")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(func=run)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run: scenario and controller names, duration [s] (None: the scenario's), seed, recording path."""
+
+    scenario: str
+    controller: str
+    duration: float | None
+    seed: int
+    path: str
+
+
+def run_case(case: Case) -> dict[str, object]:
+    """Run one case (in a worker process) and return its :class:`bench.metrics.MetricsResult` as a dict."""
+    from ..baselines import run_with_controller
+    from ..metrics import metrics_from_recording
+    from ..scenario import get_scenario
+
+    run_with_controller(get_scenario(case.scenario), case.controller, out_path=case.path, seed=case.seed,
+                        duration_s=case.duration)
+    return metrics_from_recording(case.path).to_dict()
+
+
+def comparison(metrics: dict[str, dict[str, dict[str, object]]]) -> dict[str, dict[str, dict[str, dict]]]:
+    """The JSON document from ``metrics[scenario][controller]`` (MetricsResult dicts)."""
+    out: dict[str, dict[str, dict]] = {}
+    for scenario, per in metrics.items():
+        oracle = per.get("oracle", {}).get("mean_tractive_force_N")
+        out[scenario] = {}
+        for name, m in per.items():
+            force = float(m["mean_tractive_force_N"])
+            out[scenario][name] = {
+                "mean_tractive_force_N": force,
+                "force_ratio_to_oracle": force / oracle if oracle else None,
+                "utilisation": m["utilisation"], "mu_rms_error": m["mu_rms_error"],
+                "max_creepage_over_optimum": m["max_creepage_over_optimum"],
+                "recovery_time_s": m["recovery_time_s"]}
+    return {"scenarios": out}
+
+
+@dataclass(frozen=True)
+class Target:
+    """One of the issue's targets: what, the measured value, the bound, PASS or MISS (None: not measured)."""
+
+    what: str
+    value: float | None
+    bound: str
+    passed: bool | None
+
+    def __str__(self) -> str:
+        verdict = "n/a " if self.passed is None else "PASS" if self.passed else "MISS"
+        value = "n/a" if self.value is None else f"{self.value:.4g}"
+        return f"{verdict}  {self.what:<58} {value:>9}  (target {self.bound})"
+
+
+def targets(doc: dict, spins: dict[str, dict[str, float]], *, controller: str = "peak-seeking") -> list[Target]:
+    """The issue's targets for ``controller`` from the JSON document and the longest spin spells [s]."""
+    s = doc["scenarios"]
+
+    def get(scenario: str, name: str, key: str) -> float | None:
+        v = s.get(scenario, {}).get(name, {}).get(key)
+        return None if v is None else float(v)
+
+    def check(value: float | None, ok) -> bool | None:
+        return None if value is None else bool(ok(value))
+
+    out = []
+    for scenario, bound in (("dry-start-v1", 0.97), ("adhesion-patch-v1", 0.93)):
+        r = get(scenario, controller, "force_ratio_to_oracle")
+        out.append(Target(f"{scenario}: mean force / oracle's", r, f">= {bound:.2f}", check(r, lambda v: v >= bound)))
+    ps, cc = get("high-speed-v1", controller, "mean_tractive_force_N"), get("high-speed-v1", "constant-creepage",
+                                                                           "mean_tractive_force_N")
+    gain = None if ps is None or not cc else ps / cc - 1.0
+    out.append(Target("high-speed-v1: mean force over constant-creepage PI's - 1", gain, ">= 0.05",
+                      check(gain, lambda v: v >= 0.05)))
+    mu = [v for v in (get(sc, controller, "mu_rms_error") for sc in s) if v is not None]
+    worst_mu = max(mu) if mu else None
+    out.append(Target("estimator mu RMS error once moving (worst scenario)", worst_mu, "<= 0.02",
+                      check(worst_mu, lambda v: v <= 0.02)))
+    spin = [per[controller] for per in spins.values() if controller in per]
+    worst_spin = max(spin) if spin else None
+    out.append(Target("longest spell beyond 3x optimal creepage [s] (worst scenario)", worst_spin, "<= 0.5 s",
+                      check(worst_spin, lambda v: v <= 0.5)))
+    return out
+
+
+def table(doc: dict, spins: dict[str, dict[str, float]]) -> str:
+    """The printed table: one row per scenario and controller."""
+    def fmt(v: object, spec: str) -> str:
+        return "n/a" if v is None else format(float(v), spec)
+
+    head = (f"{'scenario':<18} {'controller':<18} {'force kN':>8} {'/oracle':>7} {'util %':>6} {'mu RMS':>7} "
+            f"{'max xi/opt':>10} {'spin s':>6} {'recov s':>7}")
+    lines = [head, "-" * len(head)]
+    for scenario, per in doc["scenarios"].items():
+        for name, m in per.items():
+            lines.append(f"{scenario:<18} {name:<18} {m['mean_tractive_force_N'] / 1e3:8.2f} "
+                         f"{fmt(m['force_ratio_to_oracle'], '7.3f')} {100 * m['utilisation']:6.1f} "
+                         f"{fmt(m['mu_rms_error'], '7.4f')} {m['max_creepage_over_optimum']:10.2f} "
+                         f"{spins[scenario][name]:6.2f} {fmt(m['recovery_time_s'], '7.2f')}")
+    return "\n".join(lines)
+
+
+def plot_scenario(scenario: str, paths: dict[str, str], png: str | os.PathLike[str]) -> None:
+    """PNG comparing the controllers in one scenario: tractive force (and the most the rail offers, from the
+    oracle's truth), true creepage against the optimum, estimated against true mu."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..metrics import recording_normal_load
+    from ..summary import load_trace
+
+    reference = "oracle" if "oracle" in paths else next(iter(paths))
+    fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+    for i, (name, path) in enumerate(paths.items()):
+        tr = load_trace(path, ("PlantTruth", "PlantTruthPeak", "AdhesionEstimate"))
+        pt, pk, ae = tr["PlantTruth"], tr["PlantTruthPeak"], tr["AdhesionEstimate"]
+        color = f"C{i}"
+        axes[0].plot(pt["t"], pt["CreepForce"] / 1e3, color=color, label=name)
+        axes[1].plot(pt["t"], 100 * pt["TrueCreepage"], color=color, label=name)
+        axes[2].plot(ae["t"], ae["MuEstimate"], color=color, alpha=0.8, label=f"{name} estimate")
+        if name == reference:
+            n = min(pk["t"].size, pt["t"].size)
+            load = recording_normal_load(path)
+            axes[0].plot(pk["t"][:n], pk["PeakMu"][:n] * load / 1e3, "k--", label="most the rail offers")
+            axes[1].plot(pk["t"][:n], 100 * pk["PeakCreepage"][:n], "k--", label="optimum (true peak)")
+            axes[2].plot(pt["t"], pt["TrueMu"], "k:", label=f"true mu in use ({name})")
+    axes[0].set_ylabel("tractive force [kN]")
+    axes[1].set_ylabel("creepage [%]")
+    axes[2].set_ylabel("mu [-]")
+    axes[2].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize="small")
+    fig.suptitle(f"{scenario}: controllers compared")
+    fig.tight_layout()
+    fig.savefig(os.fspath(png), dpi=90)
+    plt.close(fig)
+
+
+def plot_ratios(doc: dict, png: str | os.PathLike[str]) -> None:
+    """Bar chart of the force ratio to the oracle, per scenario and controller."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenarios = list(doc["scenarios"])
+    names = list(dict.fromkeys(n for per in doc["scenarios"].values() for n in per))
+    fig, ax = plt.subplots(figsize=(10, 5))
+    width = 0.8 / max(1, len(names))
+    for j, name in enumerate(names):
+        ratios = [doc["scenarios"][s].get(name, {}).get("force_ratio_to_oracle") or 0.0 for s in scenarios]
+        ax.bar([i + j * width for i in range(len(scenarios))], ratios, width, label=name)
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.set_xticks([i + 0.4 - width / 2 for i in range(len(scenarios))], scenarios, rotation=15)
+    ax.set_ylim(0.5, 1.1)
+    ax.set_ylabel("mean tractive force / oracle's")
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(os.fspath(png), dpi=90)
+    plt.close(fig)
+
+
+def run(args: argparse.Namespace) -> int:
+    from controller.baselines import get_controller
+
+    from ..scenario import get_scenario
+
+    for name in args.scenarios:
+        get_scenario(name)                                  # unknown names fail before any run
+    for name in args.controllers:
+        get_controller(name)
+    if args.duration is not None and not args.duration > 0:
+        raise ParameterError(f"--duration: expected > 0 s, got {args.duration!r}")
+    if args.workers < 1:
+        raise ParameterError(f"--workers: expected >= 1, got {args.workers!r}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    cases = [Case(s, c, args.duration, args.seed, str(out / f"{s}--{c}.mcap"))
+             for s in args.scenarios for c in args.controllers]
+    from tqdm import tqdm
+
+    results: dict[tuple[str, str], dict] = {}
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        futures = {pool.submit(run_case, case): case for case in cases}
+        for fut in tqdm(as_completed(futures), total=len(futures), unit="run", file=sys.stderr,
+                        disable=args.no_progress):
+            case = futures[fut]
+            results[(case.scenario, case.controller)] = fut.result()
+    metrics = {s: {c: results[(s, c)] for c in args.controllers} for s in args.scenarios}
+    spins = {s: {c: float(m["longest_spin_s"]) for c, m in per.items()} for s, per in metrics.items()}
+    doc = comparison(metrics)
+    print(table(doc, spins))
+    print()
+    print("targets (peak-seeking):")
+    for target in targets(doc, spins):
+        print(f"  {target}")
+    if not args.no_plot:
+        for s in args.scenarios:
+            plot_scenario(s, {c: str(out / f"{s}--{c}.mcap") for c in args.controllers}, out / f"{s}.png")
+        plot_ratios(doc, out / "force_ratio_to_oracle.png")
+        print(f"plots in {out}")
+    if args.json is not None:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(doc, indent=2) + "\n")
+        print(f"json      {args.json}")
+    return 0
