@@ -39,6 +39,7 @@ from .dbc import E2E_LAYOUT, e2e_data_id, load_dbc
 COUNTER_MODULO = 16
 #: signals the codec fills in itself
 E2E_SIGNALS: tuple[str, ...] = tuple(E2E_LAYOUT)
+_E2E_SET = frozenset(E2E_SIGNALS)
 
 SignalValue = float | int
 
@@ -230,7 +231,7 @@ class Codec:
         # (data_id, bytes 1..n-1) -> CRC: the same bytes are encoded by one node and checked by every receiver,
         # so a codec shared by the nodes of a process computes each CRC once (cantools' CRC is bitwise Python)
         self._crc_memo: dict[tuple[int, bytes], int] = {}
-        self._decode_memo: dict[tuple[int, bytes], tuple[dict[str, SignalValue], int, int, bool]] = {}
+        self._decode_memo: dict[tuple[int, bytes], tuple[dict[str, SignalValue], bool]] = {}
         self._by_name = {m.name: _Spec.of(m) for m in database.messages}
         self._by_id = {s.message.frame_id: s for s in self._by_name.values() if not s.message.is_extended_frame}
 
@@ -327,21 +328,40 @@ class Codec:
             raise FrameError(f"{message.name} (0x{frame_id:X}): expected {message.length} data bytes, "
                              f"got {len(data)}")
         data = bytes(data)
-        key = (frame_id, data)
+        values, crc_ok = self._decoded(spec, data)
+        return DecodedFrame(name=message.name, frame_id=frame_id,
+                            signals={k: v for k, v in values.items() if k not in _E2E_SET},
+                            counter=int(values["Counter"]), crc=int(values["CRC"]), crc_ok=crc_ok,
+                            timestamp=float(timestamp))
+
+    def raw_signals(self, frame_id: int, data: bytes | bytearray) -> dict[str, SignalValue]:
+        """Every signal of frame ``frame_id`` as cantools decodes it (``decode_choices=False``, scaling on),
+        CRC and Counter included, in the DBC's signal order -- a fresh dict from the decode memo.
+
+        Raises :class:`UnknownFrameError` / :class:`FrameError` like :meth:`decode_data`.
+        """
+        spec = self._by_id.get(frame_id)
+        if spec is None:
+            raise UnknownFrameError(f"frame 0x{frame_id:X}: unknown arbitration ID")
+        if len(data) != spec.message.length:
+            raise FrameError(f"{spec.message.name} (0x{frame_id:X}): expected {spec.message.length} data bytes, "
+                             f"got {len(data)}")
+        return dict(self._decoded(spec, bytes(data))[0])
+
+    def _decoded(self, spec: _Spec, data: bytes) -> tuple[dict[str, SignalValue], bool]:
+        """(cantools' decode of ``data``, whether its CRC matches), memoised: not to be mutated."""
+        message = spec.message
+        key = (message.frame_id, data)
         memo = self._decode_memo.get(key)
         if memo is None:
             try:
                 values = message.decode(data, decode_choices=False, scaling=True)
             except Exception as err:  # cantools' DecodeError
-                raise FrameError(f"{message.name} (0x{frame_id:X}): cannot decode: {err}") from err
-            crc = int(values.pop("CRC"))
-            counter = int(values.pop("Counter"))
+                raise FrameError(f"{message.name} (0x{message.frame_id:X}): cannot decode: {err}") from err
             if len(self._decode_memo) >= self.DECODE_MEMO_SIZE:
                 self._decode_memo.clear()
-            memo = self._decode_memo[key] = (values, counter, crc, crc == self._crc(data, spec.data_id))
-        values, counter, crc, crc_ok = memo
-        return DecodedFrame(name=message.name, frame_id=frame_id, signals=dict(values), counter=counter, crc=crc,
-                            crc_ok=crc_ok, timestamp=float(timestamp))
+            memo = self._decode_memo[key] = (values, values["CRC"] == self._crc(data, spec.data_id))
+        return memo
 
     def _crc(self, payload: bytes | bytearray, data_id: int) -> int:
         key = (data_id, bytes(payload[1:]))

@@ -12,7 +12,7 @@ from typing import Any, Mapping
 import can
 from cantools.database.can import Message as DbcMessage
 
-from .schemas import LABELS_KEY, decoded_payload, dumps, raw_frame_payload
+from .schemas import LABELS_KEY, PROTECTION_SIGNALS, decoded_payload, dumps, raw_frame_payload
 
 #: beyond this many distinct frame headers (e.g. random extended IDs) the raw encoder stops caching
 MAX_CACHED_HEADERS = 4096
@@ -40,13 +40,39 @@ class RawFrameEncoder:
                                                        data.hex().encode())
 
 
+_NUMBER_TYPES = (int, float)
+
+
+def _json_key(name: str) -> str:
+    return dumps({name: 0})[1:-3].decode("utf-8")  # '"name"', escaped as the reference encoder does
+
+
+def _template_key(name: str) -> str:
+    return _json_key(name).replace("%", "%%")
+
+
 class DecodedEncoder:
-    """``/can/<MessageName>`` JSON bytes of cantools' ``decode(..., decode_choices=False)`` output."""
+    """``/can/<MessageName>`` JSON bytes of cantools' ``decode(..., decode_choices=False)`` output.
+
+    For a message without IEEE float signals (no NaN/inf possible) the JSON text is a template with one ``%r``
+    per signal (``repr`` of an ``int`` or ``float`` is what the JSON encoder writes) plus the precomputed
+    ``labels`` fragment of each enum value; anything unexpected (other keys, order or types) takes the
+    reference path. :meth:`truth` does the same for the ``/plant/truth`` mirror (protection signals left out).
+    """
 
     def __init__(self, message: DbcMessage) -> None:
         self._message = message
         self._enums = tuple(s for s in message.signals if s.choices)
         self._exact = not any(s.is_float for s in message.signals)  # no NaN/inf possible
+        self._keys = tuple(s.name for s in message.signals)
+        self._body = ",".join(f"{_template_key(k)}:%r" for k in self._keys)
+        truth = [k for k in self._keys if k not in PROTECTION_SIGNALS]
+        self._truth_index = tuple(self._keys.index(k) for k in truth)
+        self._truth_template = "{" + ",".join(f"{_template_key(k)}:%r" for k in truth) + "}"
+        #: per enum signal: raw value -> '"Signal":"Label"' fragment of the labels object
+        self._label_json = tuple(
+            (sig, {raw: dumps({sig.name: str(choice)})[1:-1].decode("utf-8") for raw, choice in sig.choices.items()})
+            for sig in self._enums)
 
     def payload(self, signals: Mapping[str, Any]) -> dict[str, Any]:
         """The JSON object (same as :func:`~bench.recording.schemas.decoded_payload`)."""
@@ -64,5 +90,38 @@ class DecodedEncoder:
             payload[LABELS_KEY] = labels
         return payload
 
+    def _values(self, signals: Mapping[str, Any]) -> tuple[Any, ...] | None:
+        """The values in template order when the fast path applies, else None."""
+        if not self._exact or tuple(signals) != self._keys:
+            return None
+        values = tuple(signals.values())
+        for v in values:
+            if type(v) not in _NUMBER_TYPES:
+                return None
+        return values
+
     def __call__(self, signals: Mapping[str, Any]) -> bytes:
-        return dumps(self.payload(signals))
+        values = self._values(signals)
+        if values is None:
+            return dumps(self.payload(signals))
+        labels = []
+        for sig, fragments in self._label_json:
+            fragment = fragments.get(sig.scaled_to_raw(signals[sig.name]))
+            if fragment is not None:
+                labels.append(fragment)
+        body = self._body % values
+        if labels:
+            return ("{%s,%s:{%s}}" % (body, _LABELS_JSON, ",".join(labels))).encode("utf-8")
+        return ("{%s}" % body).encode("utf-8")
+
+    def truth(self, signals: Mapping[str, Any]) -> bytes:
+        """``/plant/truth`` JSON bytes of the frame's value signals (the payload without CRC, Counter and
+        labels)."""
+        values = self._values(signals)
+        if values is None:
+            payload = self.payload(signals)
+            return dumps({k: v for k, v in payload.items() if k not in PROTECTION_SIGNALS and k != LABELS_KEY})
+        return (self._truth_template % tuple(values[i] for i in self._truth_index)).encode("utf-8")
+
+
+_LABELS_JSON = _json_key(LABELS_KEY)

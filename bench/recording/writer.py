@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import threading
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from importlib import metadata as importlib_metadata
 from pathlib import Path
@@ -26,7 +26,7 @@ from .encoding import DecodedEncoder, RawFrameEncoder
 from .errors import RecordingError
 from .flush import FlushPolicy, log_time_ns
 from .metadata import metadata_record
-from .schemas import (LABELS_KEY, PROTECTION_SIGNALS, RAW_TOPIC, TRUTH_MESSAGES, TRUTH_TOPIC,
+from .schemas import (RAW_TOPIC, TRUTH_MESSAGES, TRUTH_TOPIC,
                       decoded_message_schema, decoded_topic, dumps, raw_frame_schema, truth_payload, truth_schema)
 
 COMPRESSIONS = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD, "none": CompressionType.NONE}
@@ -37,6 +37,12 @@ def compression_type(name: str) -> CompressionType:
     if name not in COMPRESSIONS:
         raise RecordingError(f"compression: expected one of {sorted(COMPRESSIONS)}, got {name!r}")
     return COMPRESSIONS[name]
+
+
+def _cantools_decode(message: DbcMessage, data: bytes) -> Mapping[str, Any]:
+    return message.decode(data, decode_choices=False)
+
+
 DBC_MEDIA_TYPE = "text/x-dbc"
 PROFILE = ""
 
@@ -88,6 +94,11 @@ class McapRecorder(can.Listener):
         Creation time written in the attachment [ns since the Unix epoch]; 0 (unknown) keeps files identical.
     chunk_size : int
         Chunks are also closed when they exceed this size [bytes].
+    decode : callable, optional
+        ``decode(dbc_message, data) -> signals``: cantools' ``decode(data, decode_choices=False)`` output for
+        the decoded channels (raising what cantools raises on bad bytes). Default: that call itself; a bench
+        passes its codec's memoised decode (:meth:`bench.codec.Codec.raw_signals`) so that a frame its nodes
+        decoded is not decoded again.
     """
 
     def __init__(self, output: str | os.PathLike[str] | IO[bytes], dbc: Database, *,
@@ -95,7 +106,8 @@ class McapRecorder(can.Listener):
                  metadata: Mapping[str, Mapping[str, Any]] | None = None,
                  flush: FlushPolicy = FlushPolicy(), compression: str = "lz4",
                  truth_messages: Iterable[str] = TRUTH_MESSAGES, start_time: float = 0.0,
-                 create_time_ns: int = 0, chunk_size: int = 1024 * 1024) -> None:
+                 create_time_ns: int = 0, chunk_size: int = 1024 * 1024,
+                 decode: Callable[[DbcMessage, bytes], Mapping[str, Any]] | None = None) -> None:
         if not isinstance(dbc, Database):
             raise RecordingError(f"dbc: expected a cantools Database, got {type(dbc).__name__}")
         kind = compression_type(compression)
@@ -106,6 +118,7 @@ class McapRecorder(can.Listener):
             (m.frame_id, bool(m.is_extended_frame)): m for m in dbc.messages}
         self._raw_encoder = RawFrameEncoder()
         self._decoders = {m.name: DecodedEncoder(m) for m in dbc.messages}
+        self._decode = decode or _cantools_decode
         self._policy = flush
         self._lock = threading.Lock()
         self._stream, self._owns_stream = self._open(output)
@@ -263,17 +276,16 @@ class McapRecorder(can.Listener):
 
     def _record_decoded(self, dbc_msg: DbcMessage, data: bytes, t: int, seq: int) -> None:
         try:
-            signals = dbc_msg.decode(data, decode_choices=False)
+            signals = self._decode(dbc_msg, data)
         except (cantools.database.DecodeError, ValueError, KeyError, IndexError):
             self._undecodable += 1
             return
-        payload = self._decoders[dbc_msg.name].payload(signals)
-        self._writer.add_message(self._decoded_channels[dbc_msg.name], log_time=t, data=dumps(payload),
+        encoder = self._decoders[dbc_msg.name]
+        self._writer.add_message(self._decoded_channels[dbc_msg.name], log_time=t, data=encoder(signals),
                                  publish_time=t, sequence=seq)
         self._decoded += 1
         if dbc_msg.name in self._truth_sources:
-            values = {k: v for k, v in payload.items() if k not in PROTECTION_SIGNALS and k != LABELS_KEY}
-            self._writer.add_message(self._truth_channel, log_time=t, data=dumps(values),
+            self._writer.add_message(self._truth_channel, log_time=t, data=encoder.truth(signals),
                                      publish_time=t, sequence=self._truth & 0xFFFFFFFF)
             self._truth += 1
 
