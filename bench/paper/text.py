@@ -11,7 +11,14 @@ from __future__ import annotations
 import math
 from typing import Callable, Mapping, Sequence
 
-from .data import Figure
+from plant.line_local import DEFAULT_CELLS
+from plant.strip_local import DEFAULT_STRIPS
+
+from .data import CONTACT_CONSTANT_MU_MAX_C, CONTACT_ELLIPSE, FRICTION, Figure
+from .figures import COMPARE_SPEEDS
+
+#: "5, 30 and 50" m/s: the speeds at which the mean laws are compared with the local-temperature models
+SPEEDS = ", ".join(f"{v:g}" for v in COMPARE_SPEEDS[:-1]) + f" and {COMPARE_SPEEDS[-1]:g}"
 
 PRECISION = ("Numbers are printed from the computed values: force ratios and μ with three decimals, per cent with "
              "two, temperatures with three significant digits.")
@@ -40,7 +47,7 @@ def _temperature(n: Mapping[str, float]) -> str:
         f"With μ(Θ) coupled, the mean contact temperature rises with creepage and with speed. At "
         f"ξ = {dec(n['top_creepage_pct'], 0)} % the ellipse reaches Θ = {sig(n['theta_3d_K_v5'])} K at 5 m/s and "
         f"{sig(n['theta_3d_K_v50'])} K at 50 m/s (line contact: {sig(n['theta_2d_K_v5'])} K and "
-        f"{sig(n['theta_2d_K_v50'])} K), where μ has fallen from 0.300 to {dec(n['mu_3d_v5'])} and "
+        f"{sig(n['theta_2d_K_v50'])} K), where μ has fallen from {dec(FRICTION.mu_ref)} to {dec(n['mu_3d_v5'])} and "
         f"{dec(n['mu_3d_v50'])} (ellipse); at ξ = 1 % the ellipse is at {sig(n['theta_3d_1pct_K_v5'])} K and "
         f"{sig(n['theta_3d_1pct_K_v50'])} K. Ten times the speed raises the temperature at "
         f"ξ = {dec(n['top_creepage_pct'], 0)} % by a factor {dec(n['theta_3d_ratio_speed'], 2)} only, not the "
@@ -66,14 +73,14 @@ def _line_profiles(n: Mapping[str, float]) -> str:
 def _line_curves(n: Mapping[str, float]) -> str:
     small = max(n[f"diff_small_pct_v{v}"] for v in (5, 30, 50))
     return (
-        f"Over 0 ≤ ξ ≤ 10 % at 5, 30 and 50 m/s Carter with the mean-temperature μ (carter-thermal) stays within "
-        f"{dec(abs(n['diff_max_pct']), 2)} % of the exact solution with local temperature (line-local, 200 cells); "
+        f"Over 0 ≤ ξ ≤ 10 % at {SPEEDS} m/s Carter with the mean-temperature μ (carter-thermal) stays within "
+        f"{dec(abs(n['diff_max_pct']), 2)} % of the exact solution with local temperature (line-local, {DEFAULT_CELLS} cells); "
         f"the largest difference, {pct(n['diff_max_pct'])}, is at ξ = {dec(n['diff_max_creepage_pct'], 1)} % and "
         f"{dec(n['diff_max_speed_mps'], 0)} m/s, and up to ξ = 1 % the difference stays below {dec(small, 2)} %. "
         f"The peak, at ξ ≈ {dec(n['peak_local_creepage_pct_v50'], 2)}–{dec(n['peak_local_creepage_pct_v5'], 2)} %, "
         f"falls with speed: F'/N' = {dec(n['peak_local_v5'])}, {dec(n['peak_local_v30'])}, "
         f"{dec(n['peak_local_v50'])} exact and {dec(n['peak_law_v5'])}, {dec(n['peak_law_v30'])}, "
-        f"{dec(n['peak_law_v50'])} mean law at 5, 30, 50 m/s; beyond it the force falls with temperature to "
+        f"{dec(n['peak_law_v50'])} mean law at {SPEEDS} m/s; beyond it the force falls with temperature to "
         f"{dec(n['end_local_v5'])} (5 m/s) and {dec(n['end_local_v50'])} (50 m/s) at ξ = 10 %. At high creepage "
         f"and speed the mean law gives more force: the local temperature peaks behind the centre where the "
         f"pressure is still high, so the pressure-weighted temperature that sets the force exceeds the uniform "
@@ -96,14 +103,14 @@ def _rough_she(n: Mapping[str, float]) -> str:
 
 def _she_local(n: Mapping[str, float]) -> str:
     return (
-        f"Over 0 < ξ ≤ 10 % at 5, 30 and 50 m/s the mean-temperature SHE law (she-thermal) lies within "
+        f"Over 0 < ξ ≤ 10 % at {SPEEDS} m/s the mean-temperature SHE law (she-thermal) lies within "
         f"{dec(n['dev_abs_max_pct'], 2)} % of μ_ref N of the quasi-3D model with local temperature (strip-local: "
-        f"12 lateral strips, each an exact line contact with its own local temperature, compliance scaled to "
+        f"{DEFAULT_STRIPS} lateral strips, each an exact line contact with its own local temperature, compliance scaled to "
         f"Kalker's C11). The negative part, down to {pct(n['dev_min_pct_v30'])} at 30 m/s, is SHE's isothermal "
         f"shape (the dotted curve, constant μ: down to {pct(n['iso_min_pct'])} at "
         f"ξ = {dec(n['iso_min_creepage_pct'], 2)} %; SHE lies below Kalker's exact theory, PHYSICS.md §5); the "
         f"thermal part is positive and grows with speed, to {pct(n['thermal_max_pct_v5'])}, "
-        f"{pct(n['thermal_max_pct_v30'])} and {pct(n['thermal_max_pct_v50'])} at 5, 30 and 50 m/s. At CONTACT's "
+        f"{pct(n['thermal_max_pct_v30'])} and {pct(n['thermal_max_pct_v50'])} at {SPEEDS} m/s. At CONTACT's "
         f"case (|ξ| = {dec(n['creepage_pct'], 3)} %, {dec(n['speed_mps'], 0)} m/s) she-thermal is "
         f"{pct(n['she_vs_contact_pct'])} and strip-local {pct(n['strip_vs_contact_pct'])} from CONTACT's "
         f"Fx/(0.3 N) = {dec(n['contact_force'])}; both are far closer to it than constant μ (1.000).\n\n"
@@ -135,6 +142,7 @@ SECTIONS: tuple[tuple[str, str, Callable[[Mapping[str, float]], str]], ...] = (
 
 def _intro(kernel_const_rise: float, ambient: float) -> str:
     doubled = ambient + 2.0 * kernel_const_rise
+    c, m = CONTACT_ELLIPSE, CONTACT_ELLIPSE.material
     return (
         "# Creep force laws with a temperature-dependent coefficient of friction: the bench's results\n\n"
         "<!-- generated by `bench paper --out docs` from the project's code: do not edit by hand -->\n\n"
@@ -143,17 +151,20 @@ def _intro(kernel_const_rise: float, ambient: float) -> str:
         "force curve. Every figure below, the CSV of its plotted numbers beside it in `figures/`, and every "
         "number in this text are produced by `bench paper --out docs`; a test regenerates the text and compares "
         f"it with this file. {PRECISION}\n\n"
-        "**Case.** CONTACT's wheel–rail case of PHYSICS.md §2/§6/§7: N = 100 kN, a = 5.879 mm, b = 10.540 mm, "
-        "p0 = 770.5 MPa, steel (G = 82 GPa, ν = 0.28, λ = 50 W/(m K), ρ = 7850 kg/m³, c = 450 J/(kg K)); the "
-        "line contact is its centre line (same a and p0, N' = π a p0/2). Friction μ = 0.30 falling linearly by "
-        "0.18 over 400 K of temperature rise (CONTACT's form). Creepage is positive in traction; CONTACT's "
+        f"**Case.** CONTACT's wheel–rail case of PHYSICS.md §2/§6/§7: N = {float(c.normal_load) / 1e3:g} kN, "
+        f"a = {1e3 * float(c.a):.3f} mm, b = {1e3 * float(c.b):.3f} mm, p0 = {float(c.max_pressure) / 1e6:.1f} MPa, "
+        f"steel (G = {m.shear_modulus / 1e9:g} GPa, ν = {m.poisson:g}, λ = {m.conductivity:g} W/(m K), "
+        f"ρ = {m.density:g} kg/m³, c = {m.heat_capacity:g} J/(kg K)); the line contact is its centre line (same a "
+        f"and p0, N' = π a p0/2). Friction μ = {FRICTION.mu_ref:.2f} falling linearly by {-FRICTION.dmu:.2f} over "
+        f"{FRICTION.dtheta:g} K of temperature rise (CONTACT's form). Creepage is positive in traction; CONTACT's "
         "braking case is its mirror image.\n\n"
         "**Temperature kernel.** The local temperature of the exact line contact (line-local, and each strip of "
         "strip-local) is Jaeger's moving band source, Θ(x) = ε √(v0/(π λρc)) ∫ q_heat(s)/√(x − s) ds with "
         "ε = ½. PHYSICS.md §6 writes this kernel as ε (2/√(λρc)) (1/√(π v0)), twice as large; the line-local "
         "author found that factor 2 too large and used Jaeger's, which reproduces PHYSICS's own mean-temperature "
         "formulas (0.426 μ|ξ| p0 √(a v0/(λρc)) in 2D, 4P/(25 b √(a v0 λρc)) in 3D) and CONTACT's maximum with "
-        f"constant μ (table in §5: {dec(ambient + kernel_const_rise, 1)} °C against 166.8 °C); §6's kernel would "
+        f"constant μ (table of section 5: {dec(ambient + kernel_const_rise, 1)} °C against "
+        f"{dec(CONTACT_CONSTANT_MU_MAX_C, 1)} °C); §6's kernel would "
         f"give about {sig(doubled)} °C.\n")
 
 

@@ -51,6 +51,14 @@ def test_mean_temperature_rises_with_creepage_and_speed(name, contact):
     assert 1.0 < theta[-1, -1] / theta[-1, 0] < np.sqrt(SPEEDS[-1] / SPEEDS[0])
 
 
+def test_line_contact_runs_hotter_than_the_ellipse():
+    """The centre line carries the ellipse's peak pressure everywhere along y; the ellipse's flanks carry less."""
+    xi = np.linspace(0.005, 0.1, 20)[:, None]
+    line = law("carter-thermal", LINE, xi, speed=SPEEDS[None, :]).temperature_rise
+    ellipse = law("she-thermal", ELLIPSE, xi, speed=SPEEDS[None, :]).temperature_rise
+    assert np.all(line > ellipse)
+
+
 def test_full_sliding_temperature_is_the_formula_at_its_own_mu():
     """At ξ = 10 % the ellipse slides fully: Θ = 4 μ(Θ) N v0 ξ / (25 b √(a v0 λρc)) (PHYSICS §6)."""
     for v in SPEEDS:
