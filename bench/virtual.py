@@ -11,7 +11,8 @@ from __future__ import annotations
 from typing import Any
 
 import can
-from can.interfaces.virtual import VirtualBus, channels_lock
+from can.bus import BusABC
+from can.interfaces.virtual import VirtualBus, channels, channels_lock
 
 
 class TransmitOnlyVirtualBus(VirtualBus):
@@ -27,11 +28,16 @@ class TransmitOnlyVirtualBus(VirtualBus):
         with channels_lock:  # python-can's lock over its channel table: the queue leaves the channel's list
             self.channel.remove(self.queue)
 
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        # the channel's list is dropped by python-can when its last receiver leaves and made anew by the next
+        # one: send to the current list
+        self.channel = channels.get(self.channel_id, self.channel)
+        super().send(msg, timeout)
+
     def shutdown(self) -> None:
-        if self._open:
-            with channels_lock:  # back on the list, so that VirtualBus.shutdown removes it as its own
-                self.channel.append(self.queue)
-        super().shutdown()
+        # not VirtualBus.shutdown: this bus's queue is on no channel list to remove it from
+        BusABC.shutdown(self)
+        self._open = False
 
 
 def lockstep_bus(channel: str, *, receives: bool, can_filters: list[dict[str, Any]] | None) -> can.BusABC:

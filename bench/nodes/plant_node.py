@@ -18,7 +18,6 @@ from typing import Mapping
 import numpy as np
 
 from plant.drive import DRY_RAIL, Drive, DriveParams, DriveState, RailState
-from plant.peak import creep_peak
 from plant.sensors import GROUND_SPEED, MOTOR_TORQUE, WHEEL_SPEED, Sensor, SensorParams
 
 from ..clock import to_ns
@@ -79,7 +78,6 @@ class PlantNode(Node):
         self._step_ns = to_ns(step)
         self._dt = self._step_ns / 1e9
         self._last_step_ns = 0
-        self._peak_cache: tuple[object, tuple[float, float]] | None = None
         self.outputs = Drive(params, state, rail=rail).step(0.0, self._dt)
         self._every(step, self._integrate)
         self._send_cyclic("WheelSpeed", "MotorFeedback", "VehicleSpeed", "PlantTruth", "PlantTruthPeak")
@@ -142,10 +140,7 @@ class PlantNode(Node):
                 "WheelBulkTemperature": _clip(s.theta_bulk, 0.0, 1000.0), "PlantState": self.plant_state(now_ns)}
 
     def _peak(self) -> tuple[float, float]:
-        """Peak of the creep curve; recomputed only when the drive rebuilds its creep-curve table (speed,
-        bulk temperature or rail changed beyond the table's tolerance)."""
-        curve = self.drive.curve()
-        if self._peak_cache is None or self._peak_cache[0] is not curve:
-            peak = creep_peak(self.state.speed, self.state.theta_bulk, self.rail, self.params)
-            self._peak_cache = (curve, (float(peak.traction_coeff), float(peak.creepage)))
-        return self._peak_cache[1]
+        """Peak of the creep curve at the current operating point, from the drive's cached creep-curve table
+        (:meth:`plant.drive.Drive.peak`: a few microseconds, within ~1e-4 in F/N of the exact
+        :func:`plant.peak.creep_peak`, which costs milliseconds)."""
+        return self.drive.peak()
