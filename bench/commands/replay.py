@@ -1,0 +1,62 @@
+"""``bench replay LOG.mcap``: a recording's frames onto a python-can bus, or its plant re-simulated.
+
+Examples::
+
+    $ bench replay logs/run.mcap --sender Plant --interface remote --channel ws://127.0.0.1:54701/
+    $ bench replay logs/run.mcap --afap --only WheelSpeed,VehicleSpeed
+    $ bench replay logs/run.mcap --speed 2.0 --ids 0x110,0x120
+    $ bench replay logs/run.mcap --resimulate --json resim.json
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_subparser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "replay", help="replay a recording onto a CAN bus (time-true or as fast as possible), or re-simulate it",
+        description="Send the frames of LOG's /can/raw on a python-can bus at their recorded times (x --speed) or "
+                    "back to back (--afap), filtered by message, ID and sender; report the lateness of the sends. "
+                    "With --resimulate, feed the recorded TractionCommand/RailCondition/DriverDemand into a fresh "
+                    "plant node and report re-simulated vs recorded wheel speed, ground speed, torque, creepage.")
+    parser.add_argument("log", type=Path, metavar="LOG.mcap")
+    parser.add_argument("--interface", "-i", default="virtual", help="python-can interface (default virtual)")
+    parser.add_argument("--channel", "-c", default="replay", help="its channel (default 'replay')")
+    parser.add_argument("--bitrate", type=int, default=None, help="bit rate for interfaces that set it")
+    pace = parser.add_mutually_exclusive_group()
+    pace.add_argument("--speed", type=float, default=1.0, help="time-true at this speed factor (default 1.0)")
+    pace.add_argument("--afap", action="store_true", help="as fast as possible")
+    parser.add_argument("--only", default=None, metavar="NAME,...", help="only these messages")
+    parser.add_argument("--ids", default=None, metavar="ID,...", help="only these IDs (0x110,0x120 or decimal)")
+    parser.add_argument("--sender", default=None, metavar="NODE,...", help="only frames these nodes sent")
+    parser.add_argument("--resimulate", action="store_true",
+                        help="re-simulate the plant from the recorded commands instead of replaying on a bus")
+    parser.add_argument("--seed", type=int, default=None, help="with --resimulate: override the recorded seed")
+    parser.add_argument("--json", type=Path, default=None, metavar="OUT", help="also write the report as JSON")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from bench.realtime.node_cli import BusConfig
+    from bench.replay import FrameSelection, parse_ids, parse_names, replay, report_json, resimulate, select_frames
+
+    if not args.log.exists():
+        raise OSError(f"{args.log}: no such file")
+    if args.resimulate:
+        report = resimulate(args.log, seed=args.seed)
+    else:
+        selection = FrameSelection(names=None if args.only is None else parse_names(args.only),
+                                   ids=None if args.ids is None else parse_ids(args.ids),
+                                   senders=None if args.sender is None else parse_names(args.sender))
+        frames = select_frames(args.log, selection)
+        bus = BusConfig(args.interface, args.channel, args.bitrate).open()
+        try:
+            report = replay(frames, bus, speed=args.speed, afap=args.afap)
+        finally:
+            bus.shutdown()
+    print(report.summary())
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(report_json(report) + "\n")
+    return 0

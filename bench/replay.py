@@ -1,0 +1,215 @@
+"""Replay of a recording: its frames onto any python-can bus, time-true or as fast as possible, or re-simulated.
+
+- :func:`select_frames` reads ``/can/raw`` of an MCAP file and keeps the frames a :class:`FrameSelection`
+  accepts (message names, arbitration IDs, senders): ``--sender Plant`` is the recorded plant side, to drive a
+  live controller (controller-in-the-loop against a recorded run).
+- :func:`replay` sends them on a bus, each at ``first + (log_time - first_log_time) / speed`` of an injected
+  clock (``clock()`` [s], ``sleep(s)``: a fake clock in tests, ``time.perf_counter``/``time.sleep`` in use), or
+  back to back with ``afap``; :class:`ReplayReport` has the lateness of the sends against that schedule.
+- :func:`resimulate` feeds the recorded ``TractionCommand``/``RailCondition``/``DriverDemand`` frames, at their
+  recorded arrival times, into a fresh plant node (the recording's scenario, creep law and seed) on a simulated
+  clock -- at a shared instant the frame is handled before the plant's timers run, as in the lockstep bench --
+  and compares the re-simulated plant outputs with the recorded ones (:class:`ResimReport`).
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+import can
+import numpy as np
+
+from plant.errors import BenchError, ParameterError, check_positive
+
+from .codec import Codec
+from .recording import RecordedFrame, Recording, parse_metadata_value
+
+#: plant outputs compared by a re-simulation: label -> (message, signal)
+COMPARED = {"wheel_speed": ("WheelSpeed", "WheelAngularSpeed"), "ground_speed": ("VehicleSpeed", "GroundSpeed"),
+            "torque": ("MotorFeedback", "MotorTorque"), "creepage": ("PlantTruth", "TrueCreepage")}
+#: what the plant is fed in a re-simulation
+PLANT_INPUTS = ("TractionCommand", "RailCondition", "DriverDemand")
+
+
+@dataclass(frozen=True)
+class FrameSelection:
+    """Which recorded frames to replay; ``None`` accepts any value of that attribute."""
+
+    names: frozenset[str] | None = None
+    ids: frozenset[int] | None = None
+    senders: frozenset[str] | None = None
+
+    def accepts(self, frame: RecordedFrame) -> bool:
+        return ((self.names is None or frame.name in self.names)
+                and (self.ids is None or frame.message.arbitration_id in self.ids)
+                and (self.senders is None or frame.sender in self.senders))
+
+
+def select_frames(path: str | Path, selection: FrameSelection = FrameSelection()) -> list[RecordedFrame]:
+    """The frames of ``/can/raw`` in ``path`` that ``selection`` accepts, in log-time order."""
+    frames = [f for f in Recording(path).frames() if selection.accepts(f)]
+    frames.sort(key=lambda f: f.log_time_ns)
+    return frames
+
+
+@dataclass(frozen=True)
+class ReplayReport:
+    """A replay: frames sent, recorded span [s], speed, and the lateness of the sends [s] (0 with ``afap``)."""
+
+    frames: int
+    span_s: float
+    speed: float | None
+    lateness_p50: float
+    lateness_p99: float
+    lateness_max: float
+    wall_s: float
+
+    def summary(self) -> str:
+        pace = "as fast as possible" if self.speed is None else f"speed x{self.speed:g}"
+        return (f"replayed {self.frames} frames ({self.span_s:.3f} s recorded) {pace} in {self.wall_s:.3f} s; "
+                f"lateness p50 {1e6 * self.lateness_p50:.0f} us, p99 {1e6 * self.lateness_p99:.0f} us, "
+                f"max {1e6 * self.lateness_max:.0f} us")
+
+
+def replay(frames: Sequence[RecordedFrame], bus: can.BusABC, *, speed: float = 1.0, afap: bool = False,
+           clock: Callable[[], float] = time.perf_counter, sleep: Callable[[float], None] = time.sleep) -> ReplayReport:
+    """Send ``frames`` on ``bus``: time-true (``speed`` x recorded time) or ``afap``.
+
+    Each frame is sent at ``start + (log_time - first_log_time) / speed`` on ``clock`` [s] (``start``: the clock
+    when the replay begins); ``sleep`` waits the remaining time. The lateness of a send is the clock just before
+    ``bus.send`` minus its scheduled instant. Frames keep their data, ID and flags; their timestamp is the clock.
+    """
+    check_positive("speed", speed)
+    start = clock()
+    first = frames[0].log_time_ns if frames else 0
+    late: list[float] = []
+    for f in frames:
+        due = start + (f.log_time_ns - first) / 1e9 / speed
+        if not afap:
+            while (left := due - clock()) > 0:
+                sleep(left)
+        now = clock()
+        if not afap:
+            late.append(now - due)
+        m = f.message
+        bus.send(can.Message(timestamp=now, arbitration_id=m.arbitration_id, is_extended_id=m.is_extended_id,
+                             is_remote_frame=m.is_remote_frame, is_error_frame=m.is_error_frame, dlc=m.dlc,
+                             data=bytes(m.data), is_fd=m.is_fd, bitrate_switch=m.bitrate_switch,
+                             error_state_indicator=m.error_state_indicator))
+    q = np.percentile(late, [50, 99]) if late else (0.0, 0.0)
+    span = (frames[-1].log_time_ns - first) / 1e9 if frames else 0.0
+    return ReplayReport(frames=len(frames), span_s=span, speed=None if afap else float(speed),
+                        lateness_p50=float(q[0]), lateness_p99=float(q[1]), lateness_max=max(late, default=0.0),
+                        wall_s=clock() - start)
+
+
+@dataclass(frozen=True)
+class SignalDiff:
+    """Re-simulated minus recorded values of one plant output (SI units), over ``samples`` matched frames."""
+
+    message: str
+    signal: str
+    samples: int
+    rms: float
+    max_abs: float
+
+
+@dataclass(frozen=True)
+class ResimReport:
+    """A re-simulation: inputs fed, the scenario/law/seed used, per compared output the differences."""
+
+    path: str
+    scenario: str
+    law: str
+    seed: int
+    inputs: int
+    duration_s: float
+    diffs: dict[str, SignalDiff] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+    def summary(self) -> str:
+        lines = [f"re-simulated {self.path}: scenario {self.scenario}, law {self.law}, seed {self.seed}, "
+                 f"{self.inputs} input frames over {self.duration_s:.3f} s"]
+        for label, d in self.diffs.items():
+            lines.append(f"  {label:<13} {d.message}.{d.signal}: {d.samples} samples, rms {d.rms:.6g}, "
+                         f"max {d.max_abs:.6g}")
+        return "\n".join(lines)
+
+
+def _meta(recording: Recording) -> tuple[dict, dict, dict]:
+    meta = recording.metadata()
+    parsed = {name: {k: parse_metadata_value(v) for k, v in rec.items()} for name, rec in meta.items()}
+    if "run" not in parsed or "scenario" not in parsed.get("run", {}):
+        raise BenchError("the recording has no 'run' metadata naming its scenario (not written by the bench?)")
+    return parsed["run"], parsed.get("creep_law", {}), parsed
+
+
+def resimulate(path: str | Path, *, seed: int | None = None, codec: Codec | None = None) -> ResimReport:
+    """Re-simulate the plant of the recording ``path`` (module docstring); ``seed`` overrides the recorded one."""
+    from .lockstep import law_metadata
+    from .nodes.plant_node import PlantNode
+    from .scenario import get_scenario
+
+    codec = codec or Codec.from_dbc()
+    recording = Recording(path)
+    run, law, _ = _meta(recording)
+    scenario = get_scenario(str(run["scenario"]))
+    recorded_law = law.get("name")
+    if recorded_law and law_metadata(scenario.drive)["name"] != recorded_law:
+        scenario = scenario.with_law(str(recorded_law))
+    seed = int(run.get("seed", 0)) if seed is None else int(seed)
+    frames = sorted(recording.frames(), key=lambda f: f.log_time_ns)
+    if not frames:
+        raise BenchError(f"{path}: no frames to re-simulate")
+    inputs = [f for f in frames if f.name in PLANT_INPUTS]
+    end_ns = frames[-1].log_time_ns
+    plant = PlantNode(scenario.drive, codec=codec, seed=seed, state=scenario.initial_state())
+    plant.start(0)
+    out: list[can.Message] = []
+    i = 0
+    while True:
+        t_node = plant.next_due_ns()
+        t_in = inputs[i].log_time_ns if i < len(inputs) else None
+        if t_in is not None and (t_node is None or t_in <= t_node):
+            msg = inputs[i].message
+            msg.timestamp = t_in / 1e9
+            plant.handle(msg)
+            i += 1
+            continue
+        if t_node is None or t_node > end_ns:
+            break
+        out.extend(plant.advance(t_node))
+    diffs = {}
+    for label, (message, signal) in COMPARED.items():
+        ident = codec.frame_id(message)
+        sim = [float(codec.decode(m).signals[signal]) for m in out if m.arbitration_id == ident]
+        rec = [float(codec.decode(f.message).signals[signal]) for f in frames
+               if f.message.arbitration_id == ident and f.sender in (None, "Plant")]
+        n = min(len(sim), len(rec))
+        d = np.asarray(sim[:n]) - np.asarray(rec[:n])
+        diffs[label] = SignalDiff(message, signal, n, float(math.sqrt(np.mean(d ** 2))) if n else 0.0,
+                                  float(np.max(np.abs(d))) if n else 0.0)
+    return ResimReport(path=str(path), scenario=scenario.name, law=str(recorded_law or scenario.drive.law),
+                       seed=seed, inputs=len(inputs), duration_s=end_ns / 1e9, diffs=diffs)
+
+
+def parse_ids(text: str) -> frozenset[int]:
+    """``0x110,288`` -> {0x110, 0x120}: comma-separated IDs, hex with 0x or decimal."""
+    try:
+        return frozenset(int(part, 0) for part in text.split(",") if part.strip())
+    except ValueError as err:
+        raise ParameterError(f"--ids: expected comma-separated IDs like 0x110,0x120, got {text!r}") from err
+
+
+def parse_names(text: str) -> frozenset[str]:
+    return frozenset(part.strip() for part in text.split(",") if part.strip())
+
+
+def report_json(report: ReplayReport | ResimReport) -> str:
+    return json.dumps(asdict(report), indent=2, sort_keys=True)
