@@ -90,12 +90,11 @@ BENCH_DEFAULT = "bench-default"
 
 def _run(task: EvalTask, scenario, codec) -> None:
     """Run ``task`` in lockstep with its controller, recording to ``task.path``."""
-    metadata = {"tuning": {"candidate": task.candidate, "controller": task.controller, **(task.values or {})}}
     if task.controller == BENCH_DEFAULT and task.values is None:
         from ..lockstep import run_scenario
 
         run_scenario(scenario, out_path=task.path, seed=task.seed, duration_s=task.duration, codec=codec,
-                     extra_metadata=metadata)
+                     extra_metadata={"tuning": {"candidate": task.candidate}})
         return
     try:
         from ..baselines import controller_params, run_with_controller
@@ -106,7 +105,7 @@ def _run(task: EvalTask, scenario, codec) -> None:
     if task.values:
         params = with_values(params, task.values)
     run_with_controller(scenario, task.controller, out_path=task.path, seed=task.seed, duration_s=task.duration,
-                        codec=codec, params=params, extra_metadata=metadata)
+                        codec=codec, params=params)
 
 
 def evaluate(task: EvalTask) -> ScenarioScore:
@@ -173,3 +172,17 @@ def interim_metrics(path: str | os.PathLike[str], *, scenario: str) -> ScenarioS
             mu_rms = float(np.sqrt(np.mean(err ** 2)))
     return ScenarioScore(scenario=scenario, utilisation=util, mean_force=float(np.mean(truth["CreepForce"])),
                          mu_rms=mu_rms, spin_spell=spin)
+
+
+def calibrated_base(scenario_name: str):
+    """The slip controller's defaults calibrated for the vehicle of ``scenario_name`` (plain defaults until
+    bench.baselines exists): what a task's values are applied on."""
+    from controller.params import SlipControllerParams
+
+    from ..scenario import get_scenario
+
+    try:
+        from ..baselines import calibrated_params
+    except ImportError:
+        return SlipControllerParams()
+    return calibrated_params("peak-seeking", get_scenario(scenario_name).drive)

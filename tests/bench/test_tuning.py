@@ -185,8 +185,8 @@ def test_report_writes_table_json_plots_and_loadable_best_params(tmp_path: Path)
     data = json.loads((tmp_path / "tune.json").read_text())
     assert data["best"] == r.best.index and len(data["candidates"]) == 10
     loaded = load_params(tmp_path / "best_params.json")
-    assert loaded == r.best_params()
-    assert loaded.pi.kp == pytest.approx(r.best.values["pi.kp"])
+    assert loaded.pi.kp == pytest.approx(r.best.values["pi.kp"]) and loaded.pi.ki == pytest.approx(r.best.values["pi.ki"])
+    assert json.loads((tmp_path / "best_values.json").read_text()) == pytest.approx(r.best.values)
     for png in ("objective_vs_parameters.png", "progress.png"):
         assert (tmp_path / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert f"best {r.best.objective:.4f}" in text and "baseline" in text
