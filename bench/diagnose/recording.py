@@ -88,7 +88,7 @@ class ReconstructionOptions:
     transient_window: float = 0.03
     warmup: float = 0.2
     max_mu_std: float = 0.02
-    max_creepage_std: float = 0.005
+    max_creepage_std: float = 0.0025
     group_width: float = 4.0
 
     def __post_init__(self) -> None:
@@ -243,7 +243,8 @@ def reconstruct(samples: Samples, model: WheelsetModel, options: ReconstructionO
     """
     dt = samples.dt
     est = EstimatorParams(dt=dt)
-    smooth: SmoothResult = smooth_sequence(samples.torque, samples.omega, samples.speed, model, est)
+    smooth: SmoothResult = smooth_sequence(interval_torque(samples.torque), samples.omega, samples.speed, model,
+                                           est)
     stride = max(1, int(round(options.period / dt)))
     rows = np.arange(0, samples.t.size, stride)
     t = samples.t[rows] - options.latency
@@ -293,6 +294,17 @@ def _drop_reasons(samples: Samples, rows: np.ndarray, speed: np.ndarray, xi: np.
         first[reason] = mask & ~taken
         taken |= mask
     return first
+
+
+def interval_torque(torque: np.ndarray) -> np.ndarray:
+    """The torque driving each step's prediction (k-1 -> k): the mean of the readings at both ends, (n,) [N m].
+
+    A reading of step k is sampled with the wheel speed of step k, i.e. at the END of the interval the
+    smoother's zero-order hold applies it to; the trapezoid removes that half-step lead (at the torque rates of
+    a slip controller, 1e6 N m/s, half a 5 ms step is 2.5 kN m, 0.02 in mu). Missing readings are held.
+    """
+    held = _held(np.asarray(torque, dtype=float))
+    return np.concatenate([held[:1], 0.5 * (held[1:] + held[:-1])])
 
 
 def _held(values: np.ndarray) -> np.ndarray:
