@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.sigma > 0:
         raise ParameterError(f"--sigma: expected > 0, got {args.sigma!r}")
-    table = load_table(args.data)
+    table = load_table(args.data, load=args.load)
     result = diagnose(table, contact_options(args), sigma=args.sigma, max_effects=args.max_effects,
                       seed=args.seed)
     print(to_text(result))

@@ -54,12 +54,21 @@ def read_csv(path: str | Path) -> CreepTable:
     return clean_table({name: data[:, j] for j, name in enumerate(index)}, source=str(path))
 
 
-def load_table(path: str | Path) -> CreepTable:
-    """A creep table from DATA: ``.csv`` files here; other formats (recordings) by their own readers."""
+def load_table(path: str | Path, *, load: float | None = None) -> CreepTable:
+    """A creep table from DATA: ``.csv`` files here; bench recordings (``.mcap``) and python-can logs by
+    :func:`bench.diagnose.recording.read_recording_table` (``load``: the wheel load [N] where the recording
+    does not carry it)."""
     path = Path(path)
     if path.suffix.lower() == ".csv":
         return read_csv(path)
-    raise BenchError(f"{path}: unknown data format {path.suffix!r}; expected a .csv creep-curve table")
+    from ..logs import readable_suffixes
+
+    if path.suffix.lower() in readable_suffixes():
+        from .recording import read_recording_table
+
+        return read_recording_table(path, load=load)
+    raise BenchError(f"{path}: unknown data format {path.suffix!r}; expected a .csv creep-curve table, a .mcap "
+                     f"recording or a CAN log ({', '.join(sorted(readable_suffixes()))})")
 
 
 @dataclass(frozen=True)
