@@ -47,8 +47,8 @@ def baseline_findings(d: Diagnosis) -> list[str]:
         ratio = float(np.sum(y[low] * model[low]) / np.sum(model[low] ** 2))
         if abs(ratio - 1) > 0.15:
             out.append(f"initial slope is {ratio:.2g} x the model's (points below 40 % of the model's saturation)")
-        small = np.argsort(np.abs(xi))[: max(3, int(0.15 * xi.size))]
-        if np.ptp(xi[small]) > 0:
+        small = np.abs(y) < 0.5 * peak
+        if small.sum() >= 3 and np.ptp(xi[small]) > 0:
             slope, intercept = np.polyfit(xi[small], y[small], 1)
             if slope > 0 and abs(intercept) > 3 * d.scale:
                 out.append(f"measured curve crosses zero force at creepage {100 * (-intercept / slope):+.2g} % "

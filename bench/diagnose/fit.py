@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from plant.laws import get_law
+
 from .effects import OFFSET, SLIP, THERMAL, Conditions, Model
 
 #: extra starting points of the parameters that make the fit non-convex (best cost wins)
@@ -65,7 +67,7 @@ def _vector(model: Model, overrides: dict[str, float]) -> np.ndarray:
 
 def _law_vector(model: Model, x: np.ndarray) -> tuple[str, list[str], np.ndarray]:
     law, params = model.law(dict(zip(model.param_names, x)))
-    return law, list(params), np.array(list(params.values()), dtype=float)
+    return get_law(law).full_name, list(params), np.array(list(params.values()), dtype=float)
 
 
 def _law_cov(model: Model, x: np.ndarray, cov: np.ndarray) -> np.ndarray:

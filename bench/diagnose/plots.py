@@ -35,6 +35,7 @@ def plot_diagnosis(d: Diagnosis, path: str | Path) -> None:
         bottom.set_xlabel("creepage [%]")
         bottom.set_ylim(-4 * max(d.scale, 0.01), 4 * max(d.scale, 0.01))
         top.set_xscale("symlog", linthresh=0.1)
+        top.set_xlim(min(xi.min() * 1.2, xi.min() * 0.8), xi.max() * 1.2)
     axes[0, 0].legend(fontsize=7)
     fig.suptitle(f"{d.table.source}: causes {', '.join(d.causes) or 'none'}", fontsize=9)
     fig.tight_layout()

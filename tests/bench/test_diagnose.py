@@ -1,0 +1,66 @@
+"""bench diagnose finds hidden effects: each effect, the null case and two-effect combinations over seeded
+random truths and speed sets; where an effect is hidden the extended model cuts the held-out RMSE by >= 30 %.
+(The 110-case confusion matrix is benchmarks/diagnose_confusion.py.)"""
+import numpy as np
+import pytest
+
+from bench.diagnose.io import ContactOptions
+from bench.diagnose.report import metrics, to_json
+from bench.diagnose.select import diagnose
+from bench.diagnose.synth import synthesize
+from plant.laws import get_law
+
+SPEEDS = np.array([3.0, 5.0, 8.0, 12.0, 20.0, 30.0, 40.0])
+CASES = [(), ("reduced_initial_slope",), ("thermal_friction",), ("slip_velocity_friction",),
+         ("creepage_offset",), ("reduced_initial_slope", "thermal_friction"),
+         ("slip_velocity_friction", "creepage_offset"), ("reduced_initial_slope", "creepage_offset")]
+
+
+@pytest.mark.parametrize("effects, seed", [(c, 101 + 7 * i) for i, c in enumerate(CASES)] + [((), 999)],
+                         ids=lambda c: ("+".join(c) or "none") if isinstance(c, tuple) else str(c))
+def test_hidden_effects_are_named(effects, seed):
+    rng = np.random.default_rng(seed)
+    speeds = np.sort(rng.choice(SPEEDS, size=3, replace=False))
+    synthetic = synthesize(effects, speeds=speeds, seed=seed)
+    d = diagnose(synthetic.table)
+    assert set(d.causes) == set(effects)
+    m = metrics(d)
+    if effects:
+        assert m["extended"]["heldout_rmse"] <= 0.7 * m["baseline"]["heldout_rmse"]
+        # the noise floor: the extended model fits about as well as the truth itself on the same points
+        t = synthetic.table
+        truth = get_law(synthetic.law)(ContactOptions().contact(t), t.creepage - synthetic.truth.get("xi_offset", 0.0),
+                                       speed=t.speed_mps, params=synthetic.law_params).traction_coeff
+        assert m["extended"]["rmse"] < 1.15 * d.rmse(t.traction_coeff - truth)
+    else:
+        assert d.selected is d.baseline
+
+
+def test_fitted_parameters_cover_the_truth():
+    s = synthesize(["reduced_initial_slope", "thermal_friction"], speeds=[5, 15, 30], seed=3)
+    fit = diagnose(s.table).selected.fit
+    for name in ("mu", "k_slope"):
+        assert abs(fit.values[name] - s.truth[name]) < 4 * fit.stderr[name] + 0.01
+
+
+def test_one_speed_leaves_thermal_and_slip_both_consistent():
+    s = synthesize(["thermal_friction"], speeds=[20], seed=5, params={"mu": 0.35, "drop": 0.4, "dtheta": 300.0})
+    d = diagnose(s.table)
+    report = to_json(d)
+    assert report["heldout"] == "random folds"
+    named = set(d.causes)
+    assert named in ({"thermal_friction"}, {"slip_velocity_friction"})
+    assert report["ambiguous"] and "second speed" in report["ambiguous"][0]["separate_by"]
+    assert {e["name"] for e in report["effects"] if e["consistent"]} == {"thermal_friction", "slip_velocity_friction"}
+
+
+def test_json_report_holds_what_the_issue_asks():
+    s = synthesize(["creepage_offset"], speeds=[8, 30], seed=9)
+    j = to_json(diagnose(s.table))
+    assert j["baseline"]["law"] == "she-v1" and set(j["baseline"]["params"]) == {"mu"}
+    assert [e["name"] for e in j["effects"]] == ["reduced_initial_slope", "thermal_friction",
+                                                 "slip_velocity_friction", "creepage_offset"]
+    assert j["causes"] == ["creepage_offset"]
+    assert j["extended"]["run"].startswith("bench run --law she-v1 --param mu=")
+    assert j["gain"]["delta_aic"] < 0 and j["gain"]["rmse_ratio"] < 0.7
+    assert any("crosses zero force at creepage -" in f for f in j["findings"])  # truth offset is negative
