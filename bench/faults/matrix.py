@@ -255,7 +255,7 @@ def run_fault_case(case: FaultCase, *, duration_s: float | None = None, seed: in
     if case.babbler is not None:
         opts = dict(case.babbler)
         opts["start"], opts["end"] = opts["start"] * scale, opts["end"] * scale
-        nodes.insert(0, BabblerNode(codec=codec, **opts))  # first: its bus is shut down first (see report)
+        nodes.insert(0, BabblerNode(codec=codec, **opts))  # first: it wins the ties at a shared instant
     recorder = None
     if record is not None:
         from ..recording import McapRecorder, package_versions
