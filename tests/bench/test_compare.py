@@ -1,0 +1,105 @@
+"""Controllers on the bus and `bench compare`: who reads the plant truth, the JSON schema, the targets."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from bench.baselines import COMPARED, calibrated_params, controller_node
+from bench.cli import main
+from bench.codec import Codec
+from bench.commands.compare import KEYS, comparison, targets
+from bench.lockstep import LockstepBench
+from bench.scenario import get_scenario
+from controller.baselines import list_controllers
+
+TRUTH = {"PlantTruth", "PlantTruthPeak"}
+
+
+@pytest.fixture(scope="module")
+def codec() -> Codec:
+    return Codec.from_dbc()
+
+
+def test_only_the_oracle_subscribes_to_plant_truth_peak(codec: Codec) -> None:
+    drive = get_scenario("dry-start-v1").drive
+    assert set(COMPARED) == set(list_controllers())
+    db = codec.database
+    truth_ids = {db.get_message_by_name(m).frame_id for m in TRUTH}
+    for name in COMPARED:
+        node = controller_node(name, drive, codec=codec)
+        consumed = set(node._consumed.values())
+        assert "PlantTruth" not in consumed
+        assert ("PlantTruthPeak" in consumed) == (name == "oracle"), name
+        # the lockstep bench filters each node's bus on what it consumes: no truth frame reaches the others
+        with LockstepBench([node]) as bench:
+            filters = bench._buses[node.name].filters or []
+        ids = {f["can_id"] for f in filters}
+        assert (ids & truth_ids) == ({db.get_message_by_name("PlantTruthPeak").frame_id} if name == "oracle"
+                                     else set()), name
+
+
+def _peak(codec: Codec, xi: float, counter: int):
+    return codec.message("PlantTruthPeak", {"PeakMu": 0.3, "PeakCreepage": xi, "WheelBulkTemperature": 0.0,
+                                            "PlantState": 0}, counter=counter, timestamp=0.01 * (counter + 1))
+
+
+def test_oracle_takes_its_setpoint_from_plant_truth_peak(codec: Codec) -> None:
+    drive = get_scenario("dry-start-v1").drive
+    oracle = controller_node("oracle", drive, codec=codec)
+    assert oracle.handle(_peak(codec, 0.0123, 0))
+    assert oracle.controller.state.setpoint == pytest.approx(0.0123, abs=1e-5)
+    other = controller_node("peak-seeking", drive, codec=codec)
+    before = other.controller.state.setpoint
+    assert not other.handle(_peak(codec, 0.0123, 0))  # ignored: not consumed
+    assert other.controller.state.setpoint == before
+
+
+def test_controllers_are_calibrated_for_the_scenario_vehicle() -> None:
+    climb = get_scenario("long-climb-v1").drive
+    for name in COMPARED:
+        p = calibrated_params(name, climb)
+        assert p.model.vehicle_mass == climb.mass and p.max_torque == climb.max_torque
+        assert p.model.axle_load == 2 * climb.wheel_load
+
+
+def test_comparison_ratios_and_targets() -> None:
+    m = {"utilisation": 0.9, "mu_rms_error": 0.01, "max_creepage_over_optimum": 1.2, "recovery_time_s": None}
+    metrics = {s: {"peak-seeking": {**m, "mean_tractive_force_N": f_ps},
+                   "constant-creepage": {**m, "mean_tractive_force_N": f_cc},
+                   "oracle": {**m, "mean_tractive_force_N": 100.0}}
+               for s, f_ps, f_cc in (("dry-start-v1", 98.0, 90.0), ("adhesion-patch-v1", 92.0, 80.0),
+                                     ("high-speed-v1", 99.0, 96.0))}
+    doc = comparison(metrics)
+    assert doc["scenarios"]["dry-start-v1"]["peak-seeking"]["force_ratio_to_oracle"] == pytest.approx(0.98)
+    assert doc["scenarios"]["high-speed-v1"]["oracle"]["force_ratio_to_oracle"] == 1.0
+    spins = {s: {"peak-seeking": 0.6 if s == "high-speed-v1" else 0.0} for s in metrics}
+    verdicts = [t.passed for t in targets(doc, spins)]
+    # dry 0.98 >= 0.97 PASS; patch 0.92 < 0.93 MISS; high speed 99/96 - 1 = 3 % < 5 % MISS; mu PASS; spin MISS
+    assert verdicts == [True, False, False, True, False]
+
+
+def test_compare_json_has_exactly_the_schema(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "cmp.json"
+    assert main(["compare", "--scenarios", "dry-start-v1", "--duration", "0.3", "--out", str(tmp_path),
+                 "--json", str(out), "--no-progress"]) == 0
+    doc = json.loads(out.read_text())
+    assert list(doc) == ["scenarios"] and list(doc["scenarios"]) == ["dry-start-v1"]
+    per = doc["scenarios"]["dry-start-v1"]
+    assert sorted(per) == sorted(COMPARED)
+    for name, figures in per.items():
+        assert sorted(figures) == sorted(KEYS), name
+        assert figures["mean_tractive_force_N"] > 0
+    assert per["oracle"]["force_ratio_to_oracle"] == 1.0
+    printed = capsys.readouterr().out
+    assert "PASS" in printed or "MISS" in printed
+    assert (tmp_path / "dry-start-v1.png").stat().st_size > 0
+    assert (tmp_path / "force_ratio_to_oracle.png").stat().st_size > 0
+
+
+def test_compare_rejects_unknown_names(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["compare", "--scenarios", "nope-v1"]) == 1
+    assert main(["compare", "--controllers", "magic"]) == 1
+    err = capsys.readouterr().err
+    assert "nope-v1" in err and "magic" in err
