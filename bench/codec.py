@@ -31,6 +31,7 @@ import can
 from cantools.autosar.end_to_end import compute_profile2_crc
 from cantools.database.can import Database, Message, Signal
 
+from can_dbc import DEFAULT_DBC
 from plant.errors import BenchError, ParameterError
 
 from .dbc import E2E_LAYOUT, e2e_data_id, load_dbc
@@ -226,8 +227,10 @@ class Codec:
     #: bytes, the memo lets a codec shared by the receivers of a process decode them once)
     DECODE_MEMO_SIZE = 256
 
-    def __init__(self, database: Database) -> None:
+    def __init__(self, database: Database, *, source: str | Path | None = None) -> None:
         self._database = database
+        #: the DBC file the database was loaded from (set by :meth:`from_dbc`), None if unknown
+        self.source = None if source is None else Path(source)
         # (data_id, bytes 1..n-1) -> CRC: the same bytes are encoded by one node and checked by every receiver,
         # so a codec shared by the nodes of a process computes each CRC once (cantools' CRC is bitwise Python)
         self._crc_memo: dict[tuple[int, bytes], int] = {}
@@ -238,7 +241,7 @@ class Codec:
     @classmethod
     def from_dbc(cls, path: str | Path | None = None) -> Codec:
         """A codec for the DBC at ``path`` (default: the package DBC), loaded and checked by :func:`load_dbc`."""
-        return cls(load_dbc(path))
+        return cls(load_dbc(path), source=DEFAULT_DBC if path is None else path)
 
     @property
     def database(self) -> Database:

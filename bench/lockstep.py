@@ -252,15 +252,6 @@ def drive_metadata(drive_params) -> dict[str, object]:
             "shear_modulus": d.material.shear_modulus, "poisson": d.material.poisson}
 
 
-def _is_package_dbc(database) -> bool:
-    """Whether ``database`` is the package DBC (same DBC text as a fresh load of ``can_dbc.DEFAULT_DBC``)."""
-    from can_dbc import DEFAULT_DBC
-
-    from .dbc import load_dbc
-
-    return database.as_dbc_string() == load_dbc(DEFAULT_DBC).as_dbc_string()
-
-
 def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None = None, codec=None,
                  dbc_file=None, progress: Callable[[float], None] | None = None,
                  extra_metadata: dict[str, dict[str, object]] | None = None,
@@ -276,8 +267,6 @@ def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None 
     """
     from controller.creep_pi import CreepPIParams
 
-    from can_dbc import DEFAULT_DBC
-
     from .codec import Codec
     from .nodes.controller_node import ControllerConfig, ControllerNode
     from .nodes.driver import DriverNode
@@ -285,7 +274,6 @@ def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None 
     from .nodes.recorder_node import RecorderNode
     from .recording import McapRecorder, package_versions
 
-    given_codec = codec
     codec = codec or Codec.from_dbc(dbc_file)
     duration = scenario.duration if duration_s is None else float(duration_s)
     d = scenario.drive
@@ -298,12 +286,10 @@ def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None 
         "versions": package_versions(),
         **(extra_metadata or {}),
     }
-    # the package DBC is attached byte for byte (not cantools' regeneration) when no other file is given and
-    # the codec is the package DBC's; the recorder decodes through the nodes' codec, whose memo holds the
-    # frames the receivers just decoded
-    if dbc_file is None and (given_codec is None or _is_package_dbc(codec.database)):
-        dbc_file = DEFAULT_DBC
-    recorder = McapRecorder(out_path, codec.database, dbc_file=dbc_file, metadata=metadata,
+    # the DBC file is attached byte for byte (not cantools' regeneration): the one given, else the one the codec
+    # was loaded from (the package DBC by default); the recorder decodes through the nodes' codec, whose memo
+    # holds the frames the receivers just decoded
+    recorder = McapRecorder(out_path, codec.database, dbc_file=dbc_file or codec.source, metadata=metadata,
                             decode=lambda message, data: codec.raw_signals(message.frame_id, data))
     config = ControllerConfig(pi=CreepPIParams(wheel_radius=d.wheel_radius, max_torque=d.max_torque),
                               inertia=d.inertia, normal_load=2.0 * d.wheel_load)

@@ -39,6 +39,12 @@ def _machine() -> str:
     return f"{platform.platform()}, {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
+def _warm_up(out: Path, codec: Codec) -> None:
+    """A 10 ms run first: the nodes' lazy imports (controller -> filterpy -> scipy, seconds) stay out of the
+    timing."""
+    run_scenario(get_scenario("default-v1"), out_path=out, seed=0, duration_s=0.01, codec=codec)
+
+
 def _run(duration: float, out: Path, codec: Codec):
     start = time.perf_counter()
     done = run_scenario(get_scenario("default-v1"), out_path=out, seed=0, duration_s=duration, codec=codec)
@@ -52,8 +58,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--top", type=int, default=25, help="functions listed in the profile")
     args = ap.parse_args(argv)
     codec = Codec.from_dbc()
-    print(f"machine: {_machine()}")
+    print(f"machine: {_machine()}; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     with tempfile.TemporaryDirectory() as tmp:
+        _warm_up(Path(tmp) / "warm.mcap", codec)
         done, wall = _run(args.duration, Path(tmp) / "timing.mcap", codec)
         frames = done.result.total_frames
         size = (Path(tmp) / "timing.mcap").stat().st_size
@@ -74,8 +81,8 @@ def main(argv: list[str] | None = None) -> int:
         path = file.replace("\\", "/")
         area = "other"
         for key in ("plant/", "controller/", "bench/recording", "bench/nodes", "bench/codec", "bench/busmodel",
-                    "bench/lockstep", "bench/frames", "cantools", "can/", "mcap", "json", "numpy", "copy.py",
-                    "queue.py"):
+                    "bench/lockstep", "bench/virtual", "bench/frames", "cantools", "crccheck", "filterpy", "can/",
+                    "mcap", "json", "numpy", "copy.py", "queue.py", "threading", "dataclasses"):
             if key in path:
                 area = key.rstrip("/")
                 break
