@@ -30,8 +30,11 @@ Steps
 6. Speed groups of ``group_width`` m/s (default 4 m/s, key ⌊v / width⌋): the diagnosis cross-validates across
    them, so they must be wide enough to hold a full sweep each.
 
-Accuracy against the plant's truth (tests/bench/test_diagnose_recording.py, 8 s creep-sweep runs 0.2..10 %
-creepage, seed 1): RMS error of creepage about 4e-4 (0.04 % creepage) and of μ about 3e-3.
+Accuracy against the plant's truth (tests/bench/test_diagnose_recording.py, 8 s creep sweeps 0.2..10 %
+from standstill, seed 1; null / k_slope 0.3 / she-thermal): RMS error of creepage 1.5e-3 / 1.6e-3 / 1.9e-3,
+of μ 1.3e-3 / 1.2e-3 / 5.0e-3. The creepage error is the 1 % radar averaged by the smoother (≈1 cm/s of
+ground speed); on the steep linear part of a creep curve it is a large force error, so a diagnosis of a
+reconstruction tends to add a ``creepage_offset``.
 """
 from __future__ import annotations
 
