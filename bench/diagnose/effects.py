@@ -59,6 +59,10 @@ EFFECT_PARAMS: dict[str, tuple[Bounded, ...]] = {
            Bounded("B", 0.5, 0.01, 10.0, "s/m", "decay of mu with slip velocity")),
     OFFSET: (Bounded("xi_offset", 0.0, -0.01, 0.01, "-", "measured minus true creepage"),),
 }
+#: parameter values at which each effect vanishes (the model reduces to the one without it)
+NULL_VALUES: dict[str, dict[str, float]] = {
+    SLOPE: {"k_slope": 1.0}, THERMAL: {"drop": 0.0}, SLIP: {"A": 1.0}, OFFSET: {"xi_offset": 0.0},
+}
 EFFECT_WORDS = {
     SLOPE: "reduced initial slope (roughness: real contact area below Hertz's)",
     THERMAL: "friction falling with contact temperature",
@@ -107,6 +111,12 @@ class Model:
         if SLIP in self.effects:
             return "she-slip", {"mu0": mu, "A": values["A"], "B": values["B"], **k}
         return "she", {"mu": mu, **k}
+
+    def effect_size(self, cond: "Conditions", values: dict[str, float], effect: str) -> float:
+        """90th percentile of the change of the predicted F/N [-] when ``effect`` is switched off at the
+        fitted values (an effect may show only at the high creepages of the fastest runs)."""
+        off = {**values, **NULL_VALUES[effect]}
+        return float(np.quantile(np.abs(self.predict(cond, values) - self.predict(cond, off)), 0.9))
 
     def predict(self, cond: "Conditions", values: dict[str, float]) -> np.ndarray:
         """Traction coefficient Fx/N [-] (n,) at the measured conditions."""

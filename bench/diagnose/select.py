@@ -2,7 +2,8 @@
 
 Deviance D = Σ ρ((r/s)²) with the soft_l1 ρ of the fit and one common scale s for all candidates (the
 smallest robust residual scale among them, i.e. the noise level of the best description). AIC = D + 2k,
-BIC = D + k ln n. The selected model has the lowest BIC; an effect's evidence is the BIC it saves
+BIC = D + k ln n. The selected model has the lowest BIC among the candidates whose every effect is material
+(switching it off at the fitted values changes the curve by at least 1.5 s at the 90th percentile); an effect's evidence is the BIC it saves
 (BIC without it − BIC with it, > 0 for present effects). Thermal and slip-velocity friction are reported as
 both consistent when swapping one for the other costs less than ``ambiguity_bic``.
 
@@ -22,6 +23,8 @@ from .io import ContactOptions
 from .table import CreepTable
 
 OUTLIER_SCALES = 5.0
+#: an effect is named only if switching it off changes the fitted curve by this many scales (90th pct.)
+MATERIAL_SCALES = 1.5
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,7 +126,9 @@ def diagnose(table: CreepTable, options: ContactOptions = ContactOptions(), *, s
         candidates.append(Candidate(f, d, d + 2 * f.n_params, d + f.n_params * np.log(n)))
     by_model = {c.model: c for c in candidates}
     baseline = by_model[Model()]
-    selected = min(candidates, key=lambda c: c.bic)
+    material = [c for c in candidates
+                if all(c.model.effect_size(cond, c.fit.values, e) >= MATERIAL_SCALES * scale for e in c.model.effects)]
+    selected = min(material, key=lambda c: c.bic)
     chosen = set(selected.model.effects)
 
     ambiguous = []
