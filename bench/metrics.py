@@ -16,8 +16,10 @@ Definitions (per truth sample k; ``xi_opt`` = PlantTruthPeak.PeakCreepage, ``mu_
   lasts n * sample period).
 - adhesion drops: ``RailCondition`` frames whose friction is lower than the previous one. After each, until
   the next rail change or the end: ``overshoot`` = max xi / xi_opt - 1 [-], and the recovery time = the time
-  from the drop to the first sample from which u >= ``recovery_utilisation`` holds for ``recovery_hold``
-  seconds [s] (None if never). ``recovery_time_s`` is the worst drop's.
+  from the drop to the first sample from which u >= ``recovery_utilisation`` AND xi <= ``recovery_creepage``
+  x xi_opt hold for ``recovery_hold`` seconds [s] (None if never: e.g. a fixed set point that stays beyond
+  twice the new optimum). The creepage condition matters: on the flat top of a thermal creep curve the force
+  stays near the peak while the wheel still spins up. ``recovery_time_s`` is the worst drop's.
 - ``torque_ripple_Nm``: RMS of TorqueRequest minus its centred moving average over ``ripple_window`` [N m],
   over the moving samples.
 - ``mu_rms_error``: RMS of MuEstimate - TrueMu over the moving samples (ground speed > ``moving_speed``).
@@ -108,12 +110,13 @@ class MetricsResult:
 
 @dataclass(frozen=True)
 class MetricsOptions:
-    """moving_speed [m/s]; spin_ratio [-] (x optimum); recovery_utilisation [-]; recovery_hold [s];
-    ripple_window [s]."""
+    """moving_speed [m/s]; spin_ratio [-] (x optimum); recovery_utilisation [-]; recovery_creepage [-]
+    (x optimum); recovery_hold [s]; ripple_window [s]."""
 
     moving_speed: float = 1.0
     spin_ratio: float = 3.0
     recovery_utilisation: float = 0.9
+    recovery_creepage: float = 2.0
     recovery_hold: float = 0.5
     ripple_window: float = 0.2
 
@@ -224,7 +227,8 @@ def _drops(trace: Trace, t: np.ndarray, util: np.ndarray, ratio: np.ndarray,
         t_end = float(times[k + 1]) if k + 1 < times.size else float(t[-1]) + 1.0
         win = (t >= times[k]) & (t < t_end)
         over = float(np.nanmax(ratio[win])) - 1.0 if np.any(win & np.isfinite(ratio)) else 0.0
-        rec = recovery_time(t, util, float(times[k]), t_end, level=options.recovery_utilisation,
+        good = np.where(np.nan_to_num(ratio, nan=np.inf) <= options.recovery_creepage, util, 0.0)
+        rec = recovery_time(t, good, float(times[k]), t_end, level=options.recovery_utilisation,
                             hold=options.recovery_hold)
         out.append(AdhesionDrop(t=float(times[k]), friction_before=float(friction[k - 1]),
                                 friction_after=float(friction[k]), overshoot=over, recovery_time_s=rec))
