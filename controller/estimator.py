@@ -106,6 +106,26 @@ def initial_state(model: WheelsetModel, est: EstimatorParams, *, omega: float, s
     return x, p
 
 
+def reseed(x: np.ndarray, p: np.ndarray, model: WheelsetModel, est: EstimatorParams, *, torque: float
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """Re-initialise the filter after a sensor fault, so the first fresh measurements take over.
+
+    The wheel speed and vehicle speed keep their (possibly drifted) means as a fallback but get variances
+    so large (``est.reseed_std_omega``, ``est.reseed_std_speed``) that the next wheel-speed and ground-speed
+    updates replace them; mu is re-seeded quasi-statically from the measured torque, mu = T/(N R) clipped to
+    [0, 1] (the wheel's acceleration is small next to it once the torque has been held), with the prior
+    variance of :func:`initial_state`; mu_dot restarts at 0 with variance 1. Cross-covariances are dropped.
+
+    Parameters
+    ----------
+    x : (4,) state, p : (4, 4) covariance before the fault's end
+    torque : axle torque feedback now [N m]
+    """
+    mu = float(np.clip(torque / model.adhesion_torque_per_mu, 0.0, 1.0))
+    x = np.array([float(x[OMEGA]), float(x[SPEED]), mu, 0.0])
+    return x, np.diag([est.reseed_std_omega ** 2, est.reseed_std_speed ** 2, 0.3 ** 2, 1.0])
+
+
 def radar_variance(speed: float, est: EstimatorParams) -> float:
     """Measurement variance of the ground speed [m^2/s^2]: (sigma_v + sigma_v_rel |v|)^2."""
     return (est.sigma_v + est.sigma_v_rel * abs(speed)) ** 2

@@ -86,6 +86,9 @@ class EstimatorParams:
     slope_prior_std : standard deviation of the dither estimator's prior slope (mean 0) [-]
     initial_mu : prior mean of mu [-]
     radar_lag : latency of the ground speed beyond that of the wheel speed [s] (plant.sensors: 20 - 5 ms)
+    reseed_std_omega, reseed_std_speed : standard deviations given to the wheel speed [rad/s] and vehicle
+        speed [m/s] when the filter is re-seeded after a sensor fault (:func:`controller.estimator.reseed`):
+        large, so the first fresh measurements replace the predict-only values
     """
 
     dt: float = 0.005
@@ -104,6 +107,8 @@ class EstimatorParams:
     slope_limit: float = 100.0
     initial_mu: float = 0.0
     radar_lag: float = 0.015
+    reseed_std_omega: float = 10.0
+    reseed_std_speed: float = 5.0
 
     def __post_init__(self) -> None:
         _check(self, {"dt": (1e-4, 0.1, "s"), "sigma_omega": (1e-6, 100.0, "rad/s"),
@@ -113,7 +118,8 @@ class EstimatorParams:
                       "slope_q_slope": (0.0, 1e9, ""), "slope_r": (1e-12, 1.0, ""),
                       "slope_tau": (1e-3, 100.0, "s"), "slope_prior_weight": (1e-12, 1.0, ""),
                       "slope_prior_std": (1e-6, 1e6, ""), "slope_limit": (1e-3, 1e6, ""), "initial_mu": (-1.0, 1.0, ""),
-                      "radar_lag": (0.0, 1.0, "s")})
+                      "radar_lag": (0.0, 1.0, "s"), "reseed_std_omega": (1e-6, 1e4, "rad/s"),
+                      "reseed_std_speed": (1e-6, 1e3, "m/s")})
 
 
 @dataclass(frozen=True)
@@ -202,7 +208,9 @@ class ProtectionParams:
     recovery_torque : torque during recovery, as a fraction of the estimated adhesion torque [-]
     recovery_exit_ratio : recovery ends when xi < ratio * setpoint [-]
     recovery_backoff : setpoint multiplied by this on each macro-slip [-]
-    wheel_timeout, torque_timeout, radar_timeout : silence that trips SensorTimeout [s]
+    wheel_timeout, torque_timeout, radar_timeout : silence that trips SensorTimeout [s]; default 3 cycle
+        times of WheelSpeed / MotorFeedback (5 ms) and VehicleSpeed (20 ms), the bench's supervision: the
+        controller node holds the torque at 0 after that long, and the controller must know it is held
     torque_rate : largest rise rate of the torque request [N m/s] (falls are not limited)
     timeout_ramp : torque fall rate in SensorTimeout [N m/s]
     """
@@ -214,9 +222,9 @@ class ProtectionParams:
     recovery_torque: float = 0.7
     recovery_exit_ratio: float = 1.2
     recovery_backoff: float = 0.8
-    wheel_timeout: float = 0.05
-    torque_timeout: float = 0.05
-    radar_timeout: float = 0.2
+    wheel_timeout: float = 0.015
+    torque_timeout: float = 0.015
+    radar_timeout: float = 0.06
     torque_rate: float = 100e3
     timeout_ramp: float = 200e3
 

@@ -21,9 +21,14 @@ Per controller step (``params.dt``, 5 ms):
      falling slope with rising creepage above the setpoint. The torque drops at once to
      ``recovery_torque`` times the estimated adhesion torque (so the wheel decelerates), the setpoint
      backs off; when xi < exit_ratio * setpoint the PI resumes from the recovery torque (bumpless).
-   * ``SENSOR_TIMEOUT``: wheel speed, torque feedback or ground speed silent for longer than its timeout;
-     the filter runs predict-only and the torque ramps down at ``timeout_ramp``; once all are fresh again
-     the controller restarts in ADHESION from the current torque.
+   * ``SENSOR_TIMEOUT``: wheel speed, torque feedback or ground speed silent for longer than its timeout
+     (by default the bench's supervision, 3 cycle times: the controller node then holds the torque at 0);
+     the filter runs predict-only and the torque ramps down at ``timeout_ramp``. Once all are fresh again
+     the controller restarts cleanly in ADHESION: the adhesion filter is re-seeded
+     (:func:`controller.estimator.reseed`: the first fresh wheel and ground speeds replace the predicted
+     ones, mu restarts from the measured torque), the slope estimator restarts empty, and the torque
+     restarts from the *measured* torque (what the motor gives after the hold, not the request the node
+     overrode) and ramps back to the demand at ``torque_rate``; the setpoint search keeps its kappa.
 
 3. The torque request is clipped to [0, demand]: it never exceeds the driver's demand. The demand is an
    axle torque [N m] (the controller node converts the DBC's TractionDemand in % with ``max_torque``);
@@ -37,7 +42,7 @@ from enum import IntEnum
 import numpy as np
 
 from .estimator import (MU, SPEED, DitherSlopeState, EstimatorInputs, FilterMatrices, creepage, dither_lag_steps,
-                        dither_slope, dither_slope_init, dither_slope_step, filter_matrices, initial_state)
+                        dither_slope, dither_slope_init, dither_slope_step, filter_matrices, initial_state, reseed)
 from .estimator import step as estimator_step
 from .params import SlipControllerParams
 
@@ -128,6 +133,13 @@ def _ages(state: ControllerState, inputs: ControllerInputs, dt: float) -> dict[s
             "seen_radar": state.seen_radar or inputs.ground_speed is not None}
 
 
+def _timed_out(state: ControllerState, params: SlipControllerParams) -> bool:
+    """A sensor silent for longer than its timeout (ages in whole steps: a tolerance of half a step)."""
+    prot, tol = params.protection, 0.5 * params.dt
+    return (state.wheel_age > prot.wheel_timeout + tol or state.torque_age > prot.torque_timeout + tol
+            or state.radar_age > prot.radar_timeout + tol)
+
+
 def _outputs(state: ControllerState, params: SlipControllerParams) -> ControllerOutputs:
     if state.x is None:
         return ControllerOutputs(torque_request=state.torque, mu=0.0, creepage=0.0, slope=0.0,
@@ -196,9 +208,14 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
         lag = dither_lag_steps(pk.dither_period, dt)
         state = replace(state, x=x, P=p, slope=dither_slope_init(lag), mode=Mode.ADHESION)
     else:
-        x, p = estimator_step(state.x, state.P, EstimatorInputs(torque=feedback, omega=inputs.wheel_speed,
-                                                                speed=inputs.ground_speed), mats, model,
-                                                                params.estimator)
+        x, p = state.x, state.P
+        if state.mode == Mode.SENSOR_TIMEOUT and not _timed_out(state, params):   # clean restart (docstring)
+            x, p = reseed(x, p, model, params.estimator, torque=feedback)
+            lag = dither_lag_steps(pk.dither_period, dt)
+            state = replace(state, slope=dither_slope_init(lag), torque=min(state.torque, max(feedback, 0.0)),
+                            integrator=0.0)
+        x, p = estimator_step(x, p, EstimatorInputs(torque=feedback, omega=inputs.wheel_speed,
+                                                    speed=inputs.ground_speed), mats, model, params.estimator)
         state = replace(state, x=x, P=p)
 
     xi, xi_var = creepage(state.x, state.P, model)
@@ -214,8 +231,7 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     rising = xi > state.creepage
     state = replace(state, slope=slope_state)
 
-    timed_out = (state.wheel_age > prot.wheel_timeout or state.torque_age > prot.torque_timeout
-                 or state.radar_age > prot.radar_timeout)
+    timed_out = _timed_out(state, params)
     mode, torque, integ, kappa = state.mode, state.torque, state.integrator, state.kappa
     scale = _setpoint_scale(mu, params)
     if external:

@@ -10,7 +10,7 @@ from typing import Callable
 
 import numpy as np
 
-from controller.slip_controller import ControllerInputs, SlipController
+from controller.slip_controller import ControllerInputs, Mode, SlipController
 from plant.drive import DRY_RAIL, Drive, DriveParams, DriveState, RailState
 from plant.sensors import GROUND_SPEED, MOTOR_TORQUE, WHEEL_SPEED, Sensor
 
@@ -48,11 +48,13 @@ def run(duration: float, *, seed: int, controller: SlipController | None = None,
         rail: Callable[[float], RailState] = lambda t: DRY_RAIL,
         drop: Callable[[float, str], bool] = lambda t, ch: False,
         params: DriveParams | None = None, speed0: float = 0.0, peak_every: int = 20,
-        oracle: bool = False) -> dict[str, np.ndarray]:
+        oracle: bool = False, safe_hold: bool = False) -> dict[str, np.ndarray]:
     """Run ``duration`` seconds; ``drop(t, channel)`` suppresses a frame (channel 'wheel'|'torque'|'radar').
 
     ``oracle``: the controller is handed the true peak creepage (:meth:`plant.drive.Drive.peak`, every step)
     as its setpoint (``ControllerInputs.setpoint``): the upper bound the peak search is measured against.
+    ``safe_hold``: the plant gets zero torque while the controller is in SENSOR_TIMEOUT, as the bench's
+    controller node commands SafeHold while a sensor is stale (its supervision = the controller's timeouts).
     """
     params = params or DriveParams()
     ctrl = controller or SlipController()
@@ -81,7 +83,7 @@ def run(duration: float, *, seed: int, controller: SlipController | None = None,
         c = ctrl.step(ControllerInputs(wheel_speed=got["wheel"], motor_torque=got["torque"],
                                        ground_speed=got["radar"], demand=d,
                                        setpoint=float(peak[1]) if oracle else None))
-        request = c.torque_request
+        request = 0.0 if safe_hold and c.mode == Mode.SENSOR_TIMEOUT else c.torque_request
         for name, value in (("t", t), ("speed", drive.state.speed), ("creepage", out.creepage),
                             ("mu", out.traction_coeff), ("slope", out.slope), ("force", out.creep_force), ("peak_mu", peak[0]),
                             ("peak_xi", peak[1]), ("demand", d), ("torque", request), ("mu_est", c.mu),
