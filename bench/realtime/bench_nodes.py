@@ -5,6 +5,15 @@
   process (a CAN controller's own-message reception), everything reaches the bus;
 - *controller* process: the controller node;
 - *recorder* process: the recorder node, every frame into an MCAP file, finished when the process stops.
+
+Faults (``--fault SPEC`` / ``--faults FILE``, :mod:`bench.faults.spec`): a :class:`FaultyGroup` puts one seeded
+:class:`~bench.faults.injection.FaultFilter` between the process and the bus, in the node loop: every frame the
+group sends goes through it (the fault windows are on the node's time, the common clock of the run), held
+(delayed) frames leave at the first cycle at or after their release. Frames one node of the group sends reach
+the others untouched (a fault on the wire, not in the CAN controller). Why in the node loop rather than a bridge
+process between two remote servers: the filter is the lockstep matrix's own code on the same time base, it adds
+no hop (a bridge adds a TCP round trip and its own jitter to every frame, faulty or not) and the node's report
+counts the frames actually put on the bus.
 """
 from __future__ import annotations
 
@@ -16,8 +25,12 @@ from typing import Callable, Sequence
 
 import can
 
+from plant.errors import ParameterError
+
+from ..clock import to_ns
 from ..codec import Codec
 from ..dbc import add_dbc_option
+from ..faults.injection import Fault, FaultFilter
 from ..nodes.base import Node
 from ..scenario import DEFAULT_SCENARIO, Scenario, get_scenario, list_scenarios
 
@@ -55,6 +68,75 @@ class NodeGroup:
     def close(self) -> None:
         for node in self.nodes:
             node.finish()
+
+
+@dataclass
+class FaultyGroup:
+    """A :class:`NodeGroup` whose frames for the bus pass a :class:`FaultFilter` (reception untouched).
+
+    Parameters
+    ----------
+    group : NodeGroup
+    faults : sequence of Fault
+        Windows in seconds of the node's time.
+    seed : int
+        Seed of the filter's draws.
+    """
+
+    group: NodeGroup
+    faults: Sequence[Fault]
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        codec = self.group.nodes[0].codec
+        known = {m.name for m in codec.database.messages}
+        for fault in self.faults:
+            unknown = sorted(set(fault.messages) - known)
+            if unknown:
+                raise ParameterError(f"fault {fault.kind}: unknown messages {unknown} (known: {sorted(known)})")
+        self.filter = FaultFilter(self.faults, codec=codec, seed=self.seed)
+
+    def handle(self, message: can.Message) -> None:
+        self.group.handle(message)
+
+    def tick(self, t: float) -> list[can.Message]:
+        sent = self.group.tick(t)
+        frames = self.filter.process(sent, to_ns(t))
+        for frame in (*sent, *frames):
+            self.filter.forget(frame)  # no one asks is_genuine here: keep the bookkeeping from growing
+        return frames
+
+    @property
+    def bad(self) -> Counter[str]:
+        return self.group.bad
+
+    @property
+    def fault_counts(self) -> dict[str, int]:
+        """Frames affected per fault kind."""
+        return dict(self.filter.counts)
+
+    def close(self) -> None:
+        self.group.close()
+
+
+def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--fault SPEC`` (repeatable), ``--faults FILE`` and ``--fault-seed``: faults on the frames a node sends."""
+    group = parser.add_argument_group("fault injection (on the frames this node sends; see bench.faults.spec)")
+    group.add_argument("--fault", action="append", default=[], metavar="SPEC",
+                       help="KIND[:VALUE][,key=value...], e.g. drop:0.2, burst:0.05,burst=6, "
+                            "delay:0.002,jitter=0.006, stop,start=1,end=1.5, corrupt:0.3,messages=TractionCommand "
+                            "(repeatable; applied in the order given)")
+    group.add_argument("--faults", type=Path, default=None, metavar="FILE",
+                       help="faults as JSON: a list of objects with the Fault fields (applied before --fault)")
+    group.add_argument("--fault-seed", type=int, default=0, help="seed of the fault filter's draws (default 0)")
+
+
+def faults_from_args(args: argparse.Namespace) -> tuple[Fault, ...]:
+    """The faults given by :func:`add_fault_arguments`' options (``--faults`` file first)."""
+    from ..faults.spec import load_faults, parse_fault
+
+    listed = load_faults(args.faults) if getattr(args, "faults", None) is not None else ()
+    return (*listed, *(parse_fault(text) for text in getattr(args, "fault", [])))
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
@@ -118,15 +200,23 @@ def add_node_command(subparsers: argparse._SubParsersAction, command: str, *, he
     parser = subparsers.add_parser(command, help=help, description=description)
     add_node_arguments(parser, period=period)
     add_scenario_arguments(parser)
+    add_fault_arguments(parser)
     parser.set_defaults(func=func)
     return parser
 
 
 def run_bench_node(args: argparse.Namespace, *, name: str, build: Callable[[Scenario, Codec], NodeGroup],
                    drain_quiet: float | None = None) -> int:
-    """Run the node group ``build(scenario, codec)`` as the command's one real-time node."""
+    """Run the node group ``build(scenario, codec)`` as the command's one real-time node (behind a
+    :class:`FaultyGroup` when faults are given)."""
     from .node_cli import run_node_command
 
     scenario = scenario_from_args(args)
     codec = Codec.from_dbc(args.dbc)
-    return run_node_command(args, name=name, drain_quiet=drain_quiet, make_node=lambda: build(scenario, codec))
+    faults = faults_from_args(args)
+
+    def make_node() -> NodeGroup | FaultyGroup:
+        group = build(scenario, codec)
+        return FaultyGroup(group, faults, seed=args.fault_seed) if faults else group
+
+    return run_node_command(args, name=name, drain_quiet=drain_quiet, make_node=make_node)

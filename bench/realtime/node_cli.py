@@ -2,7 +2,8 @@
 
 ``bench plant``, ``bench controller``, ``bench record`` (and the test echo node) each parse
 ``--interface I --channel C [--bitrate B] [--duration S] [--period S] [--report FILE]``, open the bus, print one
-line ``ready NODE`` on stdout once connected (the launcher waits for it), run the paced loop until the duration
+line ``ready NODE`` on stdout once connected (the launcher waits for it; with ``--connect-on-go``, once built,
+the bus opened at the go line), run the paced loop until the duration
 ends or SIGINT/SIGTERM arrives, close the node, print the jitter summary on stderr and write the report as JSON.
 
 Interfaces: ``remote`` with channel ``ws://127.0.0.1:PORT/`` (a python-can-remote server, see
@@ -86,6 +87,9 @@ def add_node_arguments(parser: argparse.ArgumentParser, *, period: float) -> Non
     group.add_argument("--wait-go", action="store_true",
                        help=f"once ready, wait for a line '{GO} T' on stdin and start the cycles at T on "
                             "time.perf_counter (CLOCK_MONOTONIC): how the launcher starts every node in phase")
+    group.add_argument("--connect-on-go", action="store_true",
+                       help="with --wait-go: announce readiness once the node is built, open the bus only at the "
+                            "go line (a warm spare that joins a running bench, without a backlog of frames)")
 
 
 def bus_config(args: argparse.Namespace) -> BusConfig:
@@ -128,17 +132,23 @@ def run_node_command(args: argparse.Namespace, *, name: str, make_node: Callable
     if args.duration is not None:
         check_positive("duration", args.duration, unit="s")
     config = bus_config(args)
+    late = getattr(args, "connect_on_go", False)
+    if late and not args.wait_go:
+        raise ParameterError("--connect-on-go needs --wait-go")
     node = make_node()
     try:
         with stop_on_signals() as should_stop:
-            bus = config.open()
+            bus = None if late else config.open()
             try:
                 print(f"{READY} {name}", flush=True)
                 start = read_go(sys.stdin) if args.wait_go else None
+                if bus is None:
+                    bus = config.open()
                 report = run_paced_node(node, bus, name=name, period=args.period, duration=args.duration,
                                         should_stop=should_stop, drain_quiet=drain_quiet, start=start)
             finally:
-                bus.shutdown()
+                if bus is not None:
+                    bus.shutdown()
     finally:
         close = getattr(node, "close", None)
         if close is not None:

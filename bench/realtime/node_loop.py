@@ -42,6 +42,9 @@ class NodeReport:
     bad : dict[str, int]
         Received frames the node discarded, per reason (CRC, alive counter...), for nodes that say (a ``bad``
         mapping attribute).
+    faults : dict[str, int]
+        Frames the node's fault filter affected, per fault kind (kinds that hit at least one frame), for nodes
+        run with faults (a ``fault_counts`` mapping attribute).
     """
 
     node: str
@@ -49,12 +52,14 @@ class NodeReport:
     sent: dict[int, int] = field(default_factory=dict)
     received: dict[int, int] = field(default_factory=dict)
     bad: dict[str, int] = field(default_factory=dict)
+    faults: dict[str, int] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-serialisable form (IDs as decimal strings: JSON keys are strings)."""
         return {"node": self.node, "jitter": self.jitter.to_dict(),
                 "sent": {str(k): v for k, v in sorted(self.sent.items())},
-                "received": {str(k): v for k, v in sorted(self.received.items())}, "bad": dict(self.bad)}
+                "received": {str(k): v for k, v in sorted(self.received.items())}, "bad": dict(self.bad),
+                "faults": dict(self.faults)}
 
     @classmethod
     def from_dict(cls, data: dict) -> "NodeReport":
@@ -62,12 +67,14 @@ class NodeReport:
         return cls(node=data["node"], jitter=JitterReport.from_dict(data["jitter"]),
                    sent={int(k): int(v) for k, v in data["sent"].items()},
                    received={int(k): int(v) for k, v in data["received"].items()},
-                   bad={str(k): int(v) for k, v in data.get("bad", {}).items()})
+                   bad={str(k): int(v) for k, v in data.get("bad", {}).items()},
+                   faults={str(k): int(v) for k, v in data.get("faults", {}).items()})
 
     def summary(self) -> str:
         """One line: node, jitter summary, frame totals."""
         return (f"{self.node}: {self.jitter.summary()}; sent {sum(self.sent.values())} frames, "
-                f"received {sum(self.received.values())}" + (f", discarded {self.bad}" if self.bad else ""))
+                f"received {sum(self.received.values())}" + (f", discarded {self.bad}" if self.bad else "")
+                + (f", faults applied {self.faults}" if self.faults else ""))
 
 
 def run_paced_node(node: PacedNode, bus: can.BusABC, *, name: str, period: float, duration: float | None = None,
@@ -114,5 +121,6 @@ def run_paced_node(node: PacedNode, bus: can.BusABC, *, name: str, period: float
         while take(bus.recv(timeout=drain_quiet)):
             pass
     bad = {str(k): int(v) for k, v in getattr(node, "bad", {}).items() if v}
-    return NodeReport(node=name, jitter=jitter, sent=dict(sent), received=dict(received), bad=bad)
+    faults = {str(k): int(v) for k, v in getattr(node, "fault_counts", {}).items() if v}
+    return NodeReport(node=name, jitter=jitter, sent=dict(sent), received=dict(received), bad=bad, faults=faults)
 

@@ -1,17 +1,25 @@
 """``run_realtime``: plant, controller and recorder as three OS processes on one bus, in phase, for a while.
 
 The offer to ``bench run --realtime``: it calls :func:`run_realtime` and prints :meth:`RealtimeResult.summary`.
+
+Faults in this mode: ``faults`` gives a node process its :class:`~bench.faults.injection.Fault` specs (applied
+in its node loop, see :mod:`bench.realtime.bench_nodes`); ``events`` kill (SIGKILL), stop (SIGTERM) or start a
+node process at given times of the run -- a sender that stops because its process really died, and a new
+instance that joins the running bench in phase.
 """
 from __future__ import annotations
 
+import signal
 import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Mapping, Sequence
 
-from plant.errors import ParameterError, check_positive
+from plant.errors import BenchError, ParameterError, check_positive
 
+from ..faults.injection import Fault
+from ..faults.spec import dump_faults
 from .node_cli import BusConfig
 from .node_loop import NodeReport
 from .processes import NodeProcess, bench_command, stop_all
@@ -19,6 +27,56 @@ from .remote_server import RemoteServer
 
 #: seconds between the go line and the common start: time for every node to read it
 START_MARGIN = 0.2
+#: what a :class:`NodeEvent` does to a node process
+ACTIONS = ("kill", "stop", "start")
+#: the node processes events and faults may target (the recorder must see the whole run)
+TARGETS = ("plant", "controller")
+
+
+@dataclass(frozen=True)
+class NodeEvent:
+    """Something done to a node process ``at`` [s] after the common start.
+
+    Attributes
+    ----------
+    at : float
+        Time of the action [s since the common start], >= 0.
+    node : str
+        ``plant`` or ``controller``.
+    action : str
+        ``kill`` (SIGKILL: the process dies at once, no report), ``stop`` (SIGTERM: it stops cleanly and
+        reports) or ``start`` (a new instance joins the run: it was launched with the others as a warm spare --
+        interpreter up, node built, not on the bus -- and at ``at`` it opens the bus and cycles in phase from the
+        next release until the run's end; a cold launch would add 1 to 3 s of interpreter start and imports on
+        a loaded machine). A node must be running to be killed or stopped, and not running to be started.
+    """
+
+    at: float
+    node: str
+    action: str
+
+    def __post_init__(self) -> None:
+        if not self.at >= 0.0:
+            raise ParameterError(f"at: expected >= 0 s, got {self.at!r}")
+        if self.node not in TARGETS:
+            raise ParameterError(f"node: expected one of {', '.join(TARGETS)}, got {self.node!r}")
+        if self.action not in ACTIONS:
+            raise ParameterError(f"action: expected one of {', '.join(ACTIONS)}, got {self.action!r}")
+
+
+@dataclass(frozen=True)
+class EventRecord:
+    """When a :class:`NodeEvent` was carried out, on the run's common clock [s since the start].
+
+    Attributes
+    ----------
+    event : NodeEvent
+    done : float
+        When the signal was sent, or the spare told to go.
+    """
+
+    event: NodeEvent
+    done: float
 
 
 @dataclass(frozen=True)
@@ -30,14 +88,21 @@ class RealtimeResult:
     recording : pathlib.Path
         The MCAP file the recorder wrote.
     nodes : dict[str, NodeReport]
-        Per process ("plant", "controller", "recorder"): jitter, frames sent and received per ID.
+        Per process ("plant", "controller", "recorder"; a restarted node's later instances "controller#2"...):
+        jitter, frames sent and received per ID. Killed instances wrote no report: see ``killed``.
     bus : str
         Interface and channel used.
+    events : tuple of EventRecord
+        The node events carried out, in order.
+    killed : tuple of str
+        Instances killed with SIGKILL (their traffic is in the recording but not in ``sent``).
     """
 
     recording: Path
     nodes: dict[str, NodeReport]
     bus: str
+    events: tuple[EventRecord, ...] = ()
+    killed: tuple[str, ...] = ()
 
     @property
     def sent(self) -> dict[int, int]:
@@ -50,22 +115,38 @@ class RealtimeResult:
 
     @property
     def lost(self) -> dict[int, int]:
-        """Per arbitration ID, frames sent that the recorder did not receive (IDs with losses only)."""
+        """Per arbitration ID, frames sent that the recorder did not receive (IDs with losses only).
+
+        Raises
+        ------
+        BenchError
+            If a node was killed: what it sent is unknown.
+        """
+        if self.killed:
+            raise BenchError(f"frames lost: unknown, {', '.join(self.killed)} killed before reporting")
         recorded = self.nodes["recorder"].received
         return {i: n - recorded.get(i, 0) for i, n in self.sent.items() if n != recorded.get(i, 0)}
 
     def summary(self) -> str:
+        """Bus, one line per node (jitter, deadline misses, traffic), the events, frame totals."""
         lines = [f"recording {self.recording}", f"bus       {self.bus}"]
         lines += [report.summary() for report in self.nodes.values()]
-        lost = self.lost
-        lines.append(f"frames    {sum(self.sent.values())} sent, "
-                     f"{sum(self.nodes['recorder'].received.values())} recorded"
-                     + (f", lost per ID {({hex(i): n for i, n in lost.items()})}" if lost else ", none lost"))
+        for record in self.events:
+            e = record.event
+            lines.append(f"event     {e.action} {e.node} at {record.done:.3f} s (planned {e.at:g} s)")
+        recorded = sum(self.nodes["recorder"].received.values())
+        if self.killed:
+            lines.append(f"frames    {recorded} recorded (sent: unknown, {', '.join(self.killed)} killed)")
+        else:
+            lost = self.lost
+            lines.append(f"frames    {sum(self.sent.values())} sent, {recorded} recorded"
+                         + (f", lost per ID {({hex(i): n for i, n in lost.items()})}" if lost else ", none lost"))
         return "\n".join(lines)
 
 
 def run_realtime(*, duration: float, out: Path, scenario: str | None = None, seed: int = 0, law: str | None = None,
                  dbc: Path | None = None, bus: BusConfig | None = None, workdir: Path | None = None,
+                 faults: Mapping[str, Sequence[Fault]] = {}, fault_seed: int = 0, events: Sequence[NodeEvent] = (),
                  ready_timeout: float = 60.0, sleep: Callable[[float], None] = time.sleep) -> RealtimeResult:
     """Run the bench in real time: three node processes for ``duration`` [s] of wall time.
 
@@ -82,6 +163,12 @@ def run_realtime(*, duration: float, out: Path, scenario: str | None = None, see
         the run and stopped after it.
     workdir : pathlib.Path, optional
         Where the nodes' reports and logs go (a temporary directory, removed, by default).
+    faults : mapping str -> sequence of Fault
+        Faults per node process (``plant``, ``controller``), on the frames it sends; windows in seconds since
+        the common start. ``fault_seed`` seeds the filters.
+    events : sequence of NodeEvent
+        Kills, stops and starts of node processes during the run, carried out in time order (each ``start``
+        launches a warm spare with the other nodes; see :class:`NodeEvent` and ``RealtimeResult.events``).
     ready_timeout : float
         Seconds each node has to start and connect.
     sleep : callable
@@ -92,6 +179,15 @@ def run_realtime(*, duration: float, out: Path, scenario: str | None = None, see
     RealtimeResult
     """
     check_positive("duration", duration, unit="s")
+    for name in faults:
+        if name not in TARGETS:
+            raise ParameterError(f"faults: expected node names among {', '.join(TARGETS)}, got {name!r}")
+    for event in events:
+        if event.at >= duration:
+            raise ParameterError(f"event {event.action} {event.node} at {event.at} s: after the run ({duration} s)")
+    plan = _Plan(duration=float(duration), out=Path(out), scenario=scenario, seed=seed, law=law, dbc=dbc,
+                 faults={k: tuple(v) for k, v in faults.items() if v}, fault_seed=fault_seed,
+                 events=tuple(sorted(events, key=lambda e: e.at)), ready_timeout=ready_timeout, sleep=sleep)
     out = Path(out)
     if out.suffix != ".mcap":
         raise ParameterError(f"out: expected a .mcap file, got {str(out)!r}")
@@ -99,39 +195,116 @@ def run_realtime(*, duration: float, out: Path, scenario: str | None = None, see
         work = Path(workdir) if workdir is not None else Path(tmp)
         work.mkdir(parents=True, exist_ok=True)
         if bus is not None:
-            return _run(bus, duration, out, scenario, seed, law, dbc, work, ready_timeout, sleep)
+            return _run(plan, bus, work)
         with RemoteServer(log=work / "can_remote.log") as server:
-            return _run(BusConfig("remote", server.url), duration, out, scenario, seed, law, dbc, work,
-                        ready_timeout, sleep)
+            return _run(plan, BusConfig("remote", server.url), work)
 
 
-def _run(bus: BusConfig, duration: float, out: Path, scenario: str | None, seed: int, law: str | None,
-         dbc: Path | None, work: Path, ready_timeout: float, sleep: Callable[[float], None]) -> RealtimeResult:
-    common = [*bus.argv(), "--seed", str(seed)]
-    common += [] if scenario is None else ["--scenario", scenario]
-    common += [] if law is None else ["--law", law]
-    common += [] if dbc is None else ["--dbc", str(dbc)]
-    timed = ["--duration", repr(float(duration))]
-    recorder = NodeProcess("recorder", bench_command("record", *common, "--out", str(out.parent),
-                                                     "--name", out.name), work)
-    controller = NodeProcess("controller", bench_command("controller", *common, *timed), work)
-    plant = NodeProcess("plant", bench_command("plant", *common, *timed), work)
-    nodes = [recorder, controller, plant]
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """What :func:`run_realtime` was asked for, handed to :func:`_run` in one piece."""
+
+    duration: float
+    out: Path
+    scenario: str | None
+    seed: int
+    law: str | None
+    dbc: Path | None
+    faults: dict[str, tuple[Fault, ...]]
+    fault_seed: int
+    events: tuple[NodeEvent, ...]
+    ready_timeout: float
+    sleep: Callable[[float], None]
+
+    def argv(self, bus: BusConfig, work: Path, node: str) -> list[str]:
+        """The ``bench NODE ...`` command line of one node process."""
+        args = [*bus.argv(), "--seed", str(self.seed)]
+        args += [] if self.scenario is None else ["--scenario", self.scenario]
+        args += [] if self.law is None else ["--law", self.law]
+        args += [] if self.dbc is None else ["--dbc", str(self.dbc)]
+        if node == "recorder":
+            return bench_command("record", *args, "--out", str(self.out.parent), "--name", self.out.name)
+        args += ["--duration", repr(self.duration)]
+        if node in self.faults:
+            path = dump_faults(self.faults[node], work / f"{node}-faults.json")
+            args += ["--faults", str(path), "--fault-seed", str(self.fault_seed)]
+        return bench_command(node, *args)
+
+
+def _run(plan: _Plan, bus: BusConfig, work: Path) -> RealtimeResult:
+    # instances in launch order: (key in the result, process); the live one of each node in `live`; the warm
+    # spares of the start events in `spares`, in event order
+    instances: list[tuple[str, NodeProcess]] = []
+    live: dict[str, NodeProcess] = {}
+    spares: list[NodeProcess] = []
+    killed: list[str] = []
+    done: list[EventRecord] = []
+
+    def launch(name: str, *, spare: bool = False) -> NodeProcess:
+        n = sum(1 for _, p in instances if p.name == name)
+        key = name if n == 0 else f"{name}#{n + 1}"
+        argv = plan.argv(bus, work, name) + (["--connect-on-go"] if spare else [])
+        node = NodeProcess(name, argv, work if n == 0 else work / key)
+        instances.append((key, node))
+        if spare:
+            spares.append(node)
+        else:
+            live[name] = node
+        return node.start(wait_go=True)
+
     try:
-        for node in nodes:
-            node.start(wait_go=True)
-        for node in nodes:
-            node.wait_ready(ready_timeout)
+        for name in ("recorder", "controller", "plant"):
+            launch(name)
+        for event in plan.events:
+            if event.action == "start":
+                launch(event.node, spare=True)
+        for _, node in instances:
+            node.wait_ready(plan.ready_timeout)
         start = time.perf_counter() + START_MARGIN
-        for node in nodes:
+        for node in live.values():
             node.go(start)
-        sleep(max(0.0, start + duration - time.perf_counter()))
-        for node in (plant, controller):  # they stop on their own at the duration
-            if node.wait(timeout=30.0) != 0:
-                raise OSError(f"node {node.name} failed (exit code {node.returncode}): {node.log_tail()}")
+        for event in plan.events:
+            plan.sleep(max(0.0, start + event.at - time.perf_counter()))
+            done.append(_carry_out(event, live, spares, killed, instances, start))
+        plan.sleep(max(0.0, start + plan.duration - time.perf_counter()))
+        for name in ("plant", "controller"):  # they stop on their own at the duration
+            node = live.get(name)
+            if node is not None and node.wait(timeout=30.0) != 0:
+                raise OSError(f"node {name} failed (exit code {node.returncode}): {node.log_tail()}")
+        recorder = live["recorder"]
         if recorder.stop(timeout=30.0) != 0:
             raise OSError(f"node recorder failed (exit code {recorder.returncode}): {recorder.log_tail()}")
     finally:
-        stop_all(list(reversed(nodes)))
-    return RealtimeResult(recording=out, nodes={n.name: n.report() for n in nodes},
-                          bus=f"{bus.interface} {bus.channel}")
+        for spare in spares:  # never told to go (an error on the way): blocked on stdin, nothing to save
+            spare.stop(sig=signal.SIGKILL)
+        stop_all([node for _, node in reversed(instances)])
+    return RealtimeResult(recording=plan.out, bus=f"{bus.interface} {bus.channel}", events=tuple(done),
+                          nodes={key: node.report() for key, node in instances if key not in killed},
+                          killed=tuple(killed))
+
+
+def _carry_out(event: NodeEvent, live: dict[str, NodeProcess], spares: list[NodeProcess], killed: list[str],
+               instances: list[tuple[str, NodeProcess]], start: float) -> EventRecord:
+    node = live.get(event.node)
+    running = node is not None and node.returncode is None
+    now = time.perf_counter() - start
+    if event.action == "start":
+        if running:
+            raise BenchError(f"event start {event.node} at {event.at} s: it is still running")
+        spare = next(p for p in spares if p.name == event.node)
+        spares.remove(spare)
+        spare.go(start)
+        live[event.node] = spare
+        return EventRecord(event, done=now)
+    if not running:
+        raise BenchError(f"event {event.action} {event.node} at {event.at} s: it is not running")
+    assert node is not None
+    if event.action == "kill":
+        node.stop(sig=signal.SIGKILL, timeout=10.0)
+        killed.append(next(key for key, p in instances if p is node))
+    elif node.stop(sig=signal.SIGTERM, timeout=30.0) != 0:
+        raise OSError(f"node {event.node} failed to stop (exit code {node.returncode}): {node.log_tail()}")
+    del live[event.node]
+    return EventRecord(event, done=now)
