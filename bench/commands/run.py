@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from plant.errors import BenchError, ParameterError
+from plant.errors import ParameterError
 
 from ..dbc import add_dbc_option
 from ..scenario import DEFAULT_SCENARIO, get_scenario, list_scenarios
@@ -33,9 +33,15 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--law", default=None, help="creep law name (default: the scenario's, she-thermal)")
     p.add_argument("--out", type=Path, default=Path("logs"), metavar="DIR", help="output directory (logs/)")
     add_dbc_option(p)
-    p.add_argument("--interface", default="virtual", help="python-can interface (lockstep: virtual only)")
-    p.add_argument("--channel", default=None, help="python-can channel (lockstep: a private virtual channel)")
-    p.add_argument("--realtime", action="store_true", help="real-time multi-process mode (not available yet)")
+    p.add_argument("--interface", default="virtual",
+                   help="python-can interface (lockstep: virtual only; --realtime: remote, socketcan... with "
+                        "--channel, default a private python-can-remote server on 127.0.0.1)")
+    p.add_argument("--channel", default=None,
+                   help="python-can channel (lockstep: a private virtual channel; --realtime with --interface "
+                        "remote: ws://127.0.0.1:PORT/)")
+    p.add_argument("--realtime", action="store_true",
+                   help="real-time multi-process mode: plant, controller and recorder as OS processes paced by the "
+                        "wall clock (--duration in wall seconds); prints the per-node jitter and deadline misses")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(func=run)
@@ -43,8 +49,9 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if args.realtime:
-        raise BenchError("--realtime: the real-time multi-process mode is not available yet; "
-                         "run without --realtime for the lockstep mode")
+        from ..realtime.run_command import run_realtime_command
+
+        return run_realtime_command(args)
     if args.interface != "virtual":
         raise ParameterError(f"--interface: the lockstep mode runs on python-can's virtual interface, got "
                              f"{args.interface!r} (other interfaces need --realtime)")
