@@ -45,6 +45,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from controller.estimator import creepage
 from controller.params import EstimatorParams, WheelsetModel
 from controller.smoother import SmoothResult, smooth_sequence
 from plant.errors import ParameterError, check_positive
@@ -55,6 +56,9 @@ from .table import CreepTable, clean_table
 #: the three channels the reconstruction reads (message name -> signal name)
 CHANNELS: dict[str, str] = {"WheelSpeed": "WheelAngularSpeed", "MotorFeedback": "MotorTorque",
                             "VehicleSpeed": "GroundSpeed"}
+#: channels read where present: the track grade [permille] of the rail condition (a vehicle knows its grade
+#: from the line's profile; the frame's friction and roughness, the bench's hidden truth, are not read)
+OPTIONAL_CHANNELS: dict[str, str] = {"RailCondition": "Grade"}
 #: recording suffixes read through the MCAP reader (others through python-can's LogReader)
 MCAP_SUFFIX = ".mcap"
 
@@ -68,6 +72,9 @@ class ReconstructionOptions:
     load : wheel normal load [N] (None: the recording's ``drive.wheel_load``; required for other logs)
     wheel_radius, inertia, mass, torque_lag, v_reg : the drive, as in :class:`plant.drive.DriveParams`
         [m, kg m^2, kg, s, m/s] (None: the recording's metadata, else the DriveParams defaults)
+    davis_a, davis_b, davis_c : running resistance per axle [N, N s/m, N s^2/m^2] (None: as above)
+    accel_noise : the smoother's vehicle acceleration noise density [m^2/s^3]; small, because the running
+        resistance and the grade are modelled (the online filter's 1e-3 covers them as noise)
     period : spacing of the table's rows [s]
     latency : wheel-speed latency: a row describes the instant this long before its frame [s]
     min_speed : rows below this ground speed are ``standstill`` [m/s]
@@ -84,6 +91,10 @@ class ReconstructionOptions:
     mass: float | None = None
     torque_lag: float | None = None
     v_reg: float | None = None
+    davis_a: float | None = None
+    davis_b: float | None = None
+    davis_c: float | None = None
+    accel_noise: float = 1e-5
     period: float = 0.05
     latency: float = 0.005
     min_speed: float = 1.0
@@ -98,7 +109,10 @@ class ReconstructionOptions:
         for name in ("load", "wheel_radius", "inertia", "mass", "torque_lag", "v_reg"):
             if getattr(self, name) is not None:
                 check_positive(name, getattr(self, name))
-        for name in ("period", "min_speed", "max_torque_rate", "max_mu_std", "max_creepage_std",
+        for name in ("davis_a", "davis_b", "davis_c"):
+            if getattr(self, name) is not None and not getattr(self, name) >= 0.0:
+                raise ParameterError(f"{name}: expected >= 0, got {getattr(self, name)!r}")
+        for name in ("accel_noise", "period", "min_speed", "max_torque_rate", "max_mu_std", "max_creepage_std",
                      "group_width"):
             check_positive(name, getattr(self, name))
         for name in ("latency", "transient_window", "warmup"):
@@ -111,6 +125,7 @@ class Samples:
     """The three channels on the wheel-speed time base, shape (n,) each; NaN where no frame arrived.
 
     t : step times [s] (log time of the wheel-speed frames); torque [N m]; omega [rad/s]; speed [m/s];
+    grade : track grade [permille] (the last RailCondition frame held, 0 before the first / without any);
     bad_frames : frames of these channels refused (CRC, length, decode)
     """
 
@@ -118,6 +133,7 @@ class Samples:
     torque: np.ndarray
     omega: np.ndarray
     speed: np.ndarray
+    grade: np.ndarray | None = None
     bad_frames: int = 0
 
     @property
@@ -167,8 +183,10 @@ def read_samples(path: str | os.PathLike[str], *, dbc: str | os.PathLike[str] | 
     from ..logs import read_log
 
     codec = Codec.from_dbc(dbc)
-    ids = {codec.frame_id(name): name for name in CHANNELS}
-    series: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name in CHANNELS}
+    wanted = {**CHANNELS, **{name: sig for name, sig in OPTIONAL_CHANNELS.items()
+                             if name in {m.name for m in codec.database.messages}}}
+    ids = {codec.frame_id(name): name for name in wanted}
+    series: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name in wanted}
     bad = 0
     for msg in read_log(path):
         name = ids.get(msg.arbitration_id)
@@ -184,7 +202,7 @@ def read_samples(path: str | os.PathLike[str], *, dbc: str | os.PathLike[str] | 
             continue
         times, values = series[name]
         times.append(float(msg.timestamp))
-        values.append(float(frame.signals[CHANNELS[name]]))
+        values.append(float(frame.signals[wanted[name]]))
     t_w = np.asarray(series["WheelSpeed"][0])
     if t_w.size < 3 or not series["MotorFeedback"][0] or not series["VehicleSpeed"][0]:
         counts = {name: len(series[name][0]) for name in CHANNELS}
@@ -192,8 +210,10 @@ def read_samples(path: str | os.PathLike[str], *, dbc: str | os.PathLike[str] | 
     order = np.argsort(t_w, kind="stable")
     t_w = t_w[order]
     omega = np.asarray(series["WheelSpeed"][1])[order]
+    grade = series.get("RailCondition", ([], []))
+    grade_steps = _held(_on_steps(t_w, *grade)) if grade[0] else np.zeros(t_w.size)
     return Samples(t=t_w, torque=_on_steps(t_w, *series["MotorFeedback"]), omega=omega,
-                   speed=_on_steps(t_w, *series["VehicleSpeed"]), bad_frames=bad)
+                   speed=_on_steps(t_w, *series["VehicleSpeed"]), grade=grade_steps, bad_frames=bad)
 
 
 def _on_steps(t_steps: np.ndarray, times: list[float], values: list[float]) -> np.ndarray:
@@ -208,54 +228,96 @@ def _on_steps(t_steps: np.ndarray, times: list[float], values: list[float]) -> n
 
 # -- model ----------------------------------------------------------------------------------------------
 
+def _pick(name: str, metadata: Mapping[str, Mapping[str, Any]], options: ReconstructionOptions) -> float:
+    """A drive value: the option, else the recording's ``drive`` record, else the DriveParams default."""
+    from plant.drive import DriveParams
+
+    value = getattr(options, name)
+    if value is None:
+        value = metadata.get("drive", {}).get(name, getattr(DriveParams(), name))
+    return float(value)
+
+
 def wheelset_model(metadata: Mapping[str, Mapping[str, Any]], options: ReconstructionOptions,
                    *, source: str = "recording") -> WheelsetModel:
     """The smoother's model: options first, then the recording's ``drive`` record, then DriveParams defaults.
 
     Raises ParameterError when the wheel load is in neither (a log without metadata needs ``load``).
     """
-    from plant.drive import DriveParams
-
-    drive = dict(metadata.get("drive", {}))
-    defaults = DriveParams()
-
-    def pick(name: str) -> float:
-        value = getattr(options, name)
-        if value is None:
-            value = drive.get(name, getattr(defaults, name))
-        return float(value)
-
-    load = options.load if options.load is not None else drive.get("wheel_load")
+    load = options.load if options.load is not None else metadata.get("drive", {}).get("wheel_load")
     if load is None:
         raise ParameterError(f"{source}: the wheel normal load is not in the recording's metadata; "
                              f"give it (--load N, the load of one wheel)")
-    return WheelsetModel(wheel_radius=pick("wheel_radius"), inertia=pick("inertia"),
-                         axle_load=2.0 * float(load), vehicle_mass=pick("mass"),
-                         torque_lag=pick("torque_lag"), v_reg=pick("v_reg"))
+    return WheelsetModel(**{k: _pick(name, metadata, options) for k, name in _MODEL_FIELDS.items()},
+                         axle_load=2.0 * float(load))
+
+
+_MODEL_FIELDS = {"wheel_radius": "wheel_radius", "inertia": "inertia", "vehicle_mass": "mass",
+                 "torque_lag": "torque_lag", "v_reg": "v_reg"}
+
+
+def davis_coefficients(metadata: Mapping[str, Mapping[str, Any]], options: ReconstructionOptions
+                       ) -> tuple[float, float, float]:
+    """Running resistance per axle A, B, C [N, N s/m, N s^2/m^2]: options, ``drive`` record, defaults."""
+    return tuple(_pick(name, metadata, options) for name in ("davis_a", "davis_b", "davis_c"))
+
+
+def speed_deficit(t: np.ndarray, speed: np.ndarray, grade: np.ndarray | None, mass: float,
+                  davis: tuple[float, float, float]) -> np.ndarray:
+    """C(t) = integral from t[0] of (R_run(v) + M g grade/1000) / M dt [m/s], shape (n,).
+
+    The smoother's vehicle model is M dv/dt = mu N; the plant's adds the running resistance and the grade
+    (plant.drive). Then v + C follows the model exactly: the smoother runs on the radar readings plus C (at
+    the readings' own sampling instants) and C comes off its speed afterwards. ``speed`` (n,) [m/s] (NaN
+    where no reading) is interpolated and averaged over 0.1 s for R_run: its 1 % noise moves R by ~0.1 %.
+    """
+    from plant.drive import GRAVITY, DriveParams, running_resistance
+
+    finite = np.isfinite(speed)
+    v = np.interp(t, t[finite], speed[finite])
+    width = max(1, int(round(0.1 / float(np.median(np.diff(t))))))
+    v = np.convolve(np.pad(v, (width // 2, width - 1 - width // 2), mode="edge"), np.full(width, 1.0 / width),
+                    mode="valid")
+    a, b, c = davis
+    resistance, _ = running_resistance(v, DriveParams(davis_a=a, davis_b=b, davis_c=c))
+    slope = 0.0 if grade is None else GRAVITY * np.asarray(grade, dtype=float) * 1e-3
+    decel = resistance / mass + slope
+    return np.concatenate([[0.0], np.cumsum(0.5 * (decel[1:] + decel[:-1]) * np.diff(t))])
 
 
 # -- reconstruction -------------------------------------------------------------------------------------
 
 def reconstruct(samples: Samples, model: WheelsetModel, options: ReconstructionOptions = ReconstructionOptions(),
-                *, source: str = "") -> tuple[CreepTable, np.ndarray, np.ndarray, np.ndarray]:
+                *, davis: tuple[float, float, float] | None = None, source: str = ""
+                ) -> tuple[CreepTable, np.ndarray, np.ndarray, np.ndarray]:
     """Smooth ``samples`` on ``model`` and cut the rows (module docstring, steps 3-6).
+
+    ``davis``: running resistance per axle (:func:`davis_coefficients`; default the DriveParams defaults).
 
     Returns
     -------
     table, and for its kept rows: time [s], std of μ [-], std of ξ [-] (each (len(table),))
     """
+    if davis is None:
+        davis = davis_coefficients({}, options)
     dt = samples.dt
-    est = EstimatorParams(dt=dt)
-    smooth: SmoothResult = smooth_sequence(interval_torque(samples.torque), samples.omega, samples.speed, model,
-                                           est)
+    est = EstimatorParams(dt=dt, accel_noise=options.accel_noise)
+    deficit = speed_deficit(samples.t, samples.speed, samples.grade, model.vehicle_mass, davis)
+    # the radar reading of step k sampled v at t_k - radar_lag: add C of that instant
+    at_reading = np.interp(samples.t - est.radar_lag, samples.t, deficit)
+    smooth: SmoothResult = smooth_sequence(interval_torque(samples.torque), samples.omega,
+                                           samples.speed + at_reading, model, est)
     stride = max(1, int(round(options.period / dt)))
     rows = np.arange(0, samples.t.size, stride)
     t = samples.t[rows] - options.latency
-    speed = smooth.x_smoothed[rows, 1]
+    states = smooth.x_smoothed[rows].copy()
+    states[:, 1] -= deficit[rows]
+    speed = states[:, 1]
     mu = smooth.mu[rows]
-    xi = smooth.creepage[rows]
+    xi_var = np.array([creepage(x, smooth.P_smoothed[k], model) for x, k in zip(states, rows)])
+    xi = xi_var[:, 0]
     mu_std = np.sqrt(np.maximum(smooth.P_smoothed[rows, 2, 2], 0.0))
-    xi_std = np.sqrt(np.maximum(np.array([_creepage_var(smooth, k, model) for k in rows]), 0.0))
+    xi_std = np.sqrt(np.maximum(xi_var[:, 1], 0.0))
     reasons = _drop_reasons(samples, rows, speed, xi, mu, mu_std, xi_std, options)
     counts = {reason: int(mask.sum()) for reason, mask in reasons.items() if mask.any()}
     keep = ~np.any(list(reasons.values()), axis=0)
@@ -264,15 +326,10 @@ def reconstruct(samples: Samples, model: WheelsetModel, options: ReconstructionO
     group = np.floor(np.abs(speed[keep]) / options.group_width).astype(np.int64)
     n = int(keep.sum())
     cols = {"speed_mps": speed[keep], "creepage": xi[keep], "traction_coeff": mu[keep],
-            "normal_load_N": np.full(n, model.axle_load / 2.0), "wheel_radius_m": np.full(n, model.wheel_radius)}
+            "normal_load_N": np.full(n, model.axle_load / 2.0), "wheel_radius_m": np.full(n, model.wheel_radius),
+            "creepage_std": xi_std[keep], "traction_coeff_std": mu_std[keep]}
     table = clean_table(cols, source=source, group=group, dropped=counts)  # drops nothing: checked above
     return table, t[keep], mu_std[keep], xi_std[keep]
-
-
-def _creepage_var(smooth: SmoothResult, k: int, model: WheelsetModel) -> float:
-    from controller.estimator import creepage
-
-    return creepage(smooth.x_smoothed[k], smooth.P_smoothed[k], model)[1]
 
 
 def _drop_reasons(samples: Samples, rows: np.ndarray, speed: np.ndarray, xi: np.ndarray, mu: np.ndarray,
@@ -337,7 +394,8 @@ def read_recording(path: str | os.PathLike[str], *, dbc: str | os.PathLike[str] 
     metadata = read_metadata(path)
     model = wheelset_model(metadata, options, source=str(path))
     samples = read_samples(path, dbc=dbc)
-    table, t, mu_std, xi_std = reconstruct(samples, model, options, source=str(path))
+    table, t, mu_std, xi_std = reconstruct(samples, model, options, davis=davis_coefficients(metadata, options),
+                                           source=str(path))
     if samples.bad_frames:
         table = CreepTable(**table.as_columns(), dropped={**table.dropped, "bad_frame": samples.bad_frames},
                            source=table.source)

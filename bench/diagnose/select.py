@@ -13,11 +13,11 @@ baseline nor the extended model fits within 5 s are outliers and left out of bot
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .effects import EFFECTS, FALLING_FRICTION, SLIP, THERMAL, Conditions, Model, candidate_models
+from .effects import EFFECTS, FALLING_FRICTION, NULL_VALUES, SLIP, THERMAL, Conditions, Model, candidate_models
 from .fit import FitResult, fit_model, robust_scale, soft_l1
 from .io import ContactOptions
 from .table import CreepTable
@@ -112,22 +112,51 @@ def heldout_prediction(fit: FitResult, cond: Conditions, measured: np.ndarray, f
     return out
 
 
+def noise_floor(table: CreepTable, cond: Conditions, fit: FitResult, scale: float) -> np.ndarray | float:
+    """Per-row residual scale (n,) [-]: s combined with the source's own uncertainty, where it has one.
+
+    sigma_i^2 = s^2 + std(F/N)_i^2 + (slope_i std(xi)_i)^2, slope_i = d(F/N)/d(xi) of ``fit`` (the best
+    description) at the row: an error of the measured creepage moves the point along the curve, which on its
+    steep linear part is a large force error. Without ``creepage_std`` / ``traction_coeff_std`` columns: s.
+    """
+    if table.creepage_std is None and table.traction_coeff_std is None:
+        return scale
+    var = np.full(len(table), scale ** 2)
+    if table.traction_coeff_std is not None:
+        var += table.traction_coeff_std ** 2
+    if table.creepage_std is not None:
+        h = np.maximum(table.creepage_std, 1e-5)
+        up, down = (fit.model.predict(replace(cond, creepage=cond.creepage + d), fit.values) for d in (h, -h))
+        var += (0.5 * (up - down) / h * table.creepage_std) ** 2
+    return np.sqrt(var)
+
+
+def material_scales(model: Model, cond: Conditions, values: dict[str, float], effect: str,
+                    sigma: np.ndarray | float) -> float:
+    """90th percentile of |change of F/N| / sigma when ``effect`` is switched off at the fitted values."""
+    change = model.predict(cond, values) - model.predict(cond, {**values, **NULL_VALUES[effect]})
+    return float(np.quantile(np.abs(change) / sigma, 0.9))
+
+
 def diagnose(table: CreepTable, options: ContactOptions = ContactOptions(), *, sigma: float = 0.02,
              max_effects: int = 2, ambiguity_bic: float = 10.0, seed: int = 0) -> Diagnosis:
     """Fit the baseline and every candidate extension, select by BIC, cross-validate, name the causes."""
     cond = Conditions.from_table(table, options.contact(table))
     y = table.traction_coeff
     fits = [fit_model(m, cond, y, sigma=sigma) for m in candidate_models(max_effects)]
-    scale = min(robust_scale(f.residuals) for f in fits)
+    best = min(fits, key=lambda f: robust_scale(f.residuals))
+    scale = robust_scale(best.residuals)
+    floor = noise_floor(table, cond, best, scale)
     n = y.size
     candidates = []
     for f in fits:
-        d = float(np.sum(soft_l1((f.residuals / scale) ** 2)))
+        d = float(np.sum(soft_l1((f.residuals / floor) ** 2)))
         candidates.append(Candidate(f, d, d + 2 * f.n_params, d + f.n_params * np.log(n)))
     by_model = {c.model: c for c in candidates}
     baseline = by_model[Model()]
     material = [c for c in candidates
-                if all(c.model.effect_size(cond, c.fit.values, e) >= MATERIAL_SCALES * scale for e in c.model.effects)]
+                if all(material_scales(c.model, cond, c.fit.values, e, floor) >= MATERIAL_SCALES
+                       for e in c.model.effects)]
     selected = min(material, key=lambda c: c.bic)
     chosen = set(selected.model.effects)
 
@@ -148,8 +177,8 @@ def diagnose(table: CreepTable, options: ContactOptions = ContactOptions(), *, s
         consistent = any(effect in pair for pair in ambiguous)
         verdicts.append(Verdict(effect, effect in chosen, float(delta), consistent))
 
-    both_out = ((np.abs(selected.fit.residuals) > OUTLIER_SCALES * scale)
-                & (np.abs(baseline.fit.residuals) > OUTLIER_SCALES * scale))
+    both_out = ((np.abs(selected.fit.residuals) > OUTLIER_SCALES * floor)
+                & (np.abs(baseline.fit.residuals) > OUTLIER_SCALES * floor))
     cv_kind, folds = _folds(table, seed)
     checked = {baseline.model, selected.model, *(selected.model.without(e) for e in chosen)}
     for pair in ambiguous:

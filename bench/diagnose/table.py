@@ -6,6 +6,8 @@ One row per point (creep-curve test, CSV file or a reconstruction from a recordi
 * optional (None where the source has no such column; the diagnosis then takes the option of the same
   name as ``bench creep``): ``normal_load_N`` N [N] > 0, ``lateral_creepage`` η [-], ``spin_per_m`` φ [1/m],
   ``semi_axis_a_m``, ``semi_axis_b_m`` [m] > 0, ``wheel_radius_m`` [m] > 0, ``ambient_C`` [°C];
+  ``creepage_std``, ``traction_coeff_std`` [-]: the source's own 1σ uncertainty of ξ and Fx/N per row (a
+  reconstruction's smoother covariance), a noise floor for the diagnosis;
 * ``group``: integer key of the speed group of each row (rows measured at one nominal speed share a key);
   :func:`speed_groups` makes one from the speeds.
 
@@ -24,7 +26,8 @@ from plant.errors import ParameterError, ShapeError
 
 REQUIRED_COLUMNS: tuple[str, ...] = ("speed_mps", "creepage", "traction_coeff")
 OPTIONAL_COLUMNS: tuple[str, ...] = ("normal_load_N", "lateral_creepage", "spin_per_m", "semi_axis_a_m",
-                                     "semi_axis_b_m", "wheel_radius_m", "ambient_C")
+                                     "semi_axis_b_m", "wheel_radius_m", "ambient_C", "creepage_std",
+                                     "traction_coeff_std")
 #: optional columns that must be > 0 where present
 POSITIVE_COLUMNS: tuple[str, ...] = ("normal_load_N", "semi_axis_a_m", "semi_axis_b_m", "wheel_radius_m")
 
@@ -53,6 +56,8 @@ class CreepTable:
     semi_axis_b_m: np.ndarray | None = None
     wheel_radius_m: np.ndarray | None = None
     ambient_C: np.ndarray | None = None
+    creepage_std: np.ndarray | None = None
+    traction_coeff_std: np.ndarray | None = None
     dropped: Mapping[str, int] = field(default_factory=dict)
     source: str = ""
 
