@@ -244,12 +244,14 @@ def law_metadata(drive_params) -> dict[str, object]:
 
 def drive_metadata(drive_params) -> dict[str, object]:
     """The plant parameters a recording's reader needs to interpret the frames (SI units): wheel radius,
-    inertia, mass per axle, wheel load, torque lag, v_reg, max torque, contact curvatures and steel."""
+    inertia, mass per axle, wheel load, torque lag, v_reg, max torque, contact curvatures, steel and the
+    running resistance (Davis A, B, C per axle)."""
     d = drive_params
     return {"wheel_radius": d.wheel_radius, "inertia": d.inertia, "mass": d.mass, "wheel_load": d.wheel_load,
             "torque_lag": d.torque_lag, "v_reg": d.v_reg, "max_torque": d.max_torque,
             "curvature_x": d.curvature_x, "curvature_y": d.curvature_y,
-            "shear_modulus": d.material.shear_modulus, "poisson": d.material.poisson}
+            "shear_modulus": d.material.shear_modulus, "poisson": d.material.poisson,
+            "davis_a": d.davis_a, "davis_b": d.davis_b, "davis_c": d.davis_c}
 
 
 def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None = None, codec=None,
