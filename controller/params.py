@@ -164,7 +164,12 @@ class PeakSeekingParams:
     mu_scale_min : smallest mu the setpoint is scaled with [-]
     rate : largest setpoint rate [1/s] (creepage per second)
     gain : setpoint rate per unit elasticity, d xi_sp/dt = gain * (s xi_sp / mu) * xi_sp [1/s]
-    slope_deadband : |s| below which the setpoint holds, in slope-filter standard deviations [-]
+    slope_deadband : |s| below which the slope is uncertain, in slope-filter standard deviations [-]: the
+        setpoint then climbs at ``probe_rate`` if the estimate is non-negative and holds if it is negative
+    probe_rate : setpoint rate [1/s] on an uncertain non-negative slope: at low speed the dither is lost in
+        the creepage noise and the search would otherwise stay where it started (kappa_init too low, damp
+        rail); past the peak the slope turns negative and the probe stops, and the macro-slip protection
+        bounds it. 0 holds in the deadband
     dither : relative amplitude of the square-wave setpoint dither that excites the slope filter [-]
     dither_period : period of the dither [s]
     engage_ratio : the loop leaves Adhesion for PeakSeeking when xi > engage_ratio * setpoint [-]
@@ -179,6 +184,7 @@ class PeakSeekingParams:
     rate: float = 0.01
     gain: float = 1.0
     slope_deadband: float = 1.0
+    probe_rate: float = 0.005
     dither: float = 0.15
     dither_period: float = 0.4
     engage_ratio: float = 0.7
@@ -187,7 +193,7 @@ class PeakSeekingParams:
         _check(self, {"setpoint_init": (1e-4, 0.5, ""), "setpoint_min": (1e-4, 0.5, ""),
                       "setpoint_max": (1e-4, 0.5, ""), "kappa_init": (1e-4, 1.0, ""),
                       "mu_scale_min": (1e-3, 1.0, ""), "rate": (0.0, 10.0, "1/s"), "gain": (0.0, 100.0, ""),
-                      "slope_deadband": (0.0, 100.0, ""), "dither": (0.0, 0.9, ""),
+                      "slope_deadband": (0.0, 100.0, ""), "probe_rate": (0.0, 10.0, "1/s"), "dither": (0.0, 0.9, ""),
                       "dither_period": (1e-3, 100.0, "s"), "engage_ratio": (0.0, 1.0, "")})
         if not self.setpoint_min <= self.setpoint_init <= self.setpoint_max:
             raise ParameterError(

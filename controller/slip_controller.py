@@ -180,7 +180,7 @@ def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, param
     """Setpoint rate [1/s] from the slope estimate: toward the maximum, bounded, held in the deadband."""
     pk = params.peak
     if abs(slope) <= pk.slope_deadband * slope_std:
-        return 0.0
+        return pk.probe_rate if slope > 0.0 else 0.0     # probe upward on an uncertain non-negative slope
     elasticity = slope * setpoint / max(abs(mu), 0.05)
     return float(np.clip(pk.gain * elasticity * setpoint, -pk.rate, pk.rate))
 
@@ -222,7 +222,10 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     xi_low = xi - prot.confidence * float(np.sqrt(xi_var))      # mode decisions on a lower confidence bound
     mu, mu_var, speed = float(state.x[MU]), float(state.P[MU, MU]), float(state.x[SPEED])
     external = inputs.setpoint is not None
-    tracking = state.mode == Mode.PEAK_SEEKING and state.torque < state.demand   # the dither reached xi
+    # the slope sums run through torque saturation at the demand: the instrument (the dither) stays
+    # exogenous and the (xi, mu) pairs stay on the creep curve, only the excitation is weaker; resetting the
+    # ring on every saturated step left the estimate frozen at a stale value that kept moving the setpoint
+    tracking = state.mode == Mode.PEAK_SEEKING
     z = 0.0 if external else state.setpoint * _dither(state.time - dt, params)  # last step's dither
     slope_state = dither_slope_step(state.slope, z, xi, mu, params.estimator, active=tracking)
     s_hat, s_std = dither_slope(slope_state, params.estimator)

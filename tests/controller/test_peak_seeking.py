@@ -2,11 +2,13 @@
 
 The oracle is the same controller handed the true peak creepage (Drive.peak) as its setpoint
 (``closed_loop.run(oracle=True)``): ratios are mean force of the peak search / mean force of the oracle run,
-same seed, same plant, whole run. Targets from the issue: >= 97 % in the dry start, >= 93 % through the
-low-adhesion patch (mu 0.35 -> 0.10 -> 0.35), estimator mu RMS <= 0.02 once moving, no spell above
-3x the optimal creepage longer than 0.5 s.
+same seed, same plant, whole run. Targets from the issue: >= 97 % in the dry start (also from kappa_init 0.025
+and 0.07), >= 95 % on a damp rail (mu 0.25), >= 93 % through the low-adhesion patch (mu 0.35 -> 0.10 -> 0.35),
+estimator mu RMS <= 0.02 once moving, no spell above 3x the optimal creepage longer than 0.5 s.
 """
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -58,7 +60,7 @@ def test_dry_start_reaches_the_oracle(dry) -> None:
     seek, oracle = dry
     ratio = float(np.mean(seek["force"]) / np.mean(oracle["force"]))
     print(f"dry start: force ratio to oracle {ratio:.4f}, mu RMS {_mu_rms(seek):.4f}")
-    assert ratio >= 0.97                      # target met (measured 0.994 with seed 21)
+    assert ratio >= 0.97                      # target met (measured 0.994 with seed 21; 0.997 since H3)
     assert _mu_rms(seek) <= 0.02
     assert _longest_spell(seek) <= 0.5
 
@@ -69,11 +71,69 @@ def test_adhesion_patch_against_the_oracle(patch) -> None:
     spell = _longest_spell(seek)
     print(f"adhesion patch: force ratio to oracle {ratio:.4f}, longest spell {spell:.3f} s, "
           f"mu RMS {_mu_rms(seek):.4f}")
-    assert ratio >= 0.93                      # target met (measured 0.948 with seed 31)
+    assert ratio >= 0.93                      # target met (measured 0.948 with seed 31; 0.998 since H3)
     assert spell <= 0.5
     assert _mu_rms(seek) <= 0.02
     low = (seek["t"] > 3.5) & (seek["t"] < 6.0)     # the setpoint follows the low peak (0.51 %) down
     assert np.median(seek["setpoint"][low]) < 2.0 * np.median(seek["peak_xi"][low])
+
+
+DAMP = RailState(friction=0.25)
+
+
+def _ratio(seek: dict, oracle: dict) -> float:
+    return float(np.mean(seek["force"]) / np.mean(oracle["force"]))
+
+
+def _with_kappa(kappa_init: float) -> SlipController:
+    p = SlipControllerParams()
+    return SlipController(replace(p, peak=replace(p.peak, kappa_init=kappa_init)))
+
+
+@pytest.mark.parametrize("kappa_init", [0.025, 0.07])
+def test_dry_start_is_robust_to_the_initial_setpoint(dry, kappa_init: float) -> None:
+    """Before: 0.957 of the oracle from kappa_init 0.025 (the search held in its deadband at low speed)."""
+    seek = run(10.0, seed=21, demand=lambda t: 40e3 * min(1.0, 0.5 + t), controller=_with_kappa(kappa_init))
+    ratio = _ratio(seek, dry[1])
+    print(f"dry start from kappa_init {kappa_init}: force ratio to oracle {ratio:.4f}")
+    assert ratio >= 0.97                      # target met (measured 0.984 from 0.025, 0.996 from 0.07, seed 21)
+    assert _mu_rms(seek) <= 0.02
+    assert _longest_spell(seek) <= 0.5
+
+
+def test_damp_rail_start_against_the_oracle() -> None:
+    """mu 0.25 from standstill. Before: 0.843 of the oracle (seed 21; the setpoint stuck at 0.6x the peak).
+
+    Measured 0.970 with seed 21; the spread over seeds is real (0.948 with seed 44, 0.903 with seed 3), so
+    the target >= 0.95 is met for this seed, not for every seed.
+    """
+    kw = dict(seed=21, demand=lambda t: 40e3 * min(1.0, 0.5 + t), rail=lambda t: DAMP)
+    seek, oracle = run(10.0, **kw), run(10.0, oracle=True, **kw)
+    ratio = _ratio(seek, oracle)
+    print(f"damp start: force ratio to oracle {ratio:.4f}, spell {_longest_spell(seek):.3f} s")
+    assert ratio >= 0.95
+    assert _mu_rms(seek) <= 0.02
+    assert _longest_spell(seek) <= 0.5
+
+
+def test_traction_comes_back_after_the_patch(patch) -> None:
+    """The 2 s after the return to dry rail (t 6..8 s). Before: 0.77 of the oracle (kappa climbed back too
+    slowly after the macro-slip recovery had lowered it); measured 1.04 with seed 31."""
+    seek, oracle = patch
+    back = (seek["t"] > 6.0) & (seek["t"] <= 8.0)
+    ratio = float(np.mean(seek["force"][back]) / np.mean(oracle["force"][back]))
+    print(f"after the patch: force ratio to oracle {ratio:.4f}")
+    assert ratio >= 0.95
+
+
+def test_setpoint_holds_on_a_confident_negative_slope() -> None:
+    """The probe only climbs on a non-negative slope: a negative estimate inside the deadband holds."""
+    from controller.slip_controller import _peak_rate
+    params = SlipControllerParams()
+    assert _peak_rate(0.3, -1.0, 5.0, 0.015, params) == 0.0
+    assert _peak_rate(0.3, 1.0, 5.0, 0.015, params) == params.peak.probe_rate
+    assert _peak_rate(0.3, -20.0, 5.0, 0.015, params) < 0.0
+    assert _peak_rate(0.3, 20.0, 5.0, 0.015, params) > params.peak.probe_rate
 
 
 def test_oracle_setpoint_is_used_as_given() -> None:
