@@ -11,7 +11,7 @@ end of the commands before the end of the recording. For each loss:
 - ``torque_dropped``: when the applied torque request went to zero, from the decay of ``MotorFeedback``: the
   drive's torque follows its request with a first-order lag ``tau``, so the first sample ``T1`` below 90 % of
   the torque ``T0`` held before the loss, received at ``t1``, started falling at
-  ``t1 - sensor_latency - tau * ln(T0 / T1)``. Transport latency and the plant's release jitter make this late,
+  ``t1 - sensor_latency - tau * ln(T0 / T1)`` (None unless torque and request were steady before the loss). Transport latency and the plant's release jitter make this late,
   never early: an upper bound of the plant's reaction;
 - ``resumed``: after the next command, the first ``PlantTruthPeak`` Running again; ``torque_resumed``: the first
   ``MotorFeedback`` at half ``T0`` or more again (traction back).
@@ -34,6 +34,9 @@ from ..summary import Trace
 MESSAGES = ("TractionCommand", "PlantTruthPeak", "MotorFeedback")
 #: the cycle time of PlantTruthPeak, the frame that reports PlantState [s]
 REPORT_PERIOD = 0.010
+#: largest spread of torque and request over ``hold`` before a loss, as a share of the torque, for the decay
+#: to be read (a torque already moving would look like an early drop)
+STEADY = 0.05
 #: torque below which a loss has no measurable decay [N m]
 MIN_TORQUE = 1000.0
 
@@ -111,9 +114,13 @@ def command_losses(trace: Trace, *, cycle: float = 0.005, timeout_factor: float 
     for last, nxt in ends:
         window = (t_fb > last - hold) & (t_fb <= last)
         before = float(np.mean(torque[window])) if np.any(window) else 0.0
+        requests = tc["TorqueRequest"][(t_cmd > last - hold) & (t_cmd <= last)]
+        steady = bool(np.any(window)) and np.ptp(torque[window]) <= STEADY * abs(before) and \
+            np.ptp(requests) <= STEADY * abs(before)
         stop = math.inf if nxt is None else nxt
         after = (t_fb > last) & (t_fb <= stop)
-        dropped = _decay_onset(t_fb[after], torque[after], before, tau=tau, latency=sensor_latency)
+        dropped = _decay_onset(t_fb[after], torque[after], before, tau=tau, latency=sensor_latency) \
+            if steady else None
         # a frame stamped a little after the next command may still report the timeout before it reached the plant
         reported_by = stop + timeout_factor * cycle + REPORT_PERIOD
         timeout = np.flatnonzero((t_peak > last) & (t_peak <= reported_by) & (state == PLANT_COMMAND_TIMEOUT))

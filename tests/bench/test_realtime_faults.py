@@ -119,21 +119,29 @@ def _losses(path: Path):
     return command_losses(load_trace(path, messages=MESSAGES), cycle=CYCLE, tau=TAU)
 
 
-def _reaction_bound(plant_jitter_max: float) -> float:
+def _lateness(run) -> tuple[float, float]:
+    """Worst release lateness [s] of the plant (it may react that late) and of the recorder (its arrival stamps,
+    the recording's clock, may be that late, on the last command as on the torque samples)."""
+    return run.nodes["plant"].jitter.max, run.nodes["recorder"].jitter.max
+
+
+def _reaction_bound(run) -> float:
     """Latest the applied torque may drop after the last command the recorder saw [s]: the timeout, one plant
-    cycle, the plant's worst release lateness in this run and the delivery allowance."""
-    return TIMEOUT + PLANT_STEP + plant_jitter_max + TRANSPORT
+    cycle, the plant's and the recorder's worst lateness in this run and the delivery allowance."""
+    return TIMEOUT + PLANT_STEP + sum(_lateness(run)) + TRANSPORT
 
 
-def _assert_safe_state(path: Path, loss, plant_jitter_max: float):
+def _assert_safe_state(run, loss):
     """The plant dropped its torque within the bound, said CommandTimeout, and stayed there until commands
     came back; returns ``loss``."""
     assert loss.torque_before > 20e3, "the loss must come while traction is high, or the decay says nothing"
-    assert loss.time_to_safe is not None
-    # not before its timeout (minus the delivery allowance), not later than the timeout plus the jitter
-    assert TIMEOUT - TRANSPORT <= loss.time_to_safe <= _reaction_bound(plant_jitter_max), loss
+    assert loss.time_to_safe is not None, loss
+    # not before its timeout (minus the recorder's lateness on the last command's stamp and the delivery
+    # allowance), not later than the timeout plus the jitter
+    assert TIMEOUT - _lateness(run)[1] - TRANSPORT <= loss.time_to_safe <= _reaction_bound(run), loss
     # PlantTruthPeak comes every 10 ms: the first CommandTimeout frame is at most one period after the drop
-    assert loss.time_to_report <= _reaction_bound(plant_jitter_max) + 0.010 + TRANSPORT, loss
+    assert loss.time_to_report <= _reaction_bound(run) + 0.010 + TRANSPORT, loss
+    path = run.recording
     trace = load_trace(path, messages=MESSAGES)
     peak, fb = trace["PlantTruthPeak"], trace["MotorFeedback"]
     held = (peak["t"] >= loss.safe_reported) & (peak["t"] < loss.next_command)
@@ -187,7 +195,7 @@ def test_a_killed_controller_puts_the_plant_in_its_safe_state_within_3_cycles(ru
     loss = _loss_after(_losses(run.recording), killed_at)
     # the last command came from the process before it died; nothing came until the new one started
     assert loss.next_command >= started_at
-    _assert_safe_state(run.recording, loss, run.nodes["plant"].jitter.max)
+    _assert_safe_state(run, loss)
 
 
 @pytest.mark.realtime
@@ -228,14 +236,14 @@ def test_faults_applied_in_the_controller_process(run):
 @pytest.mark.realtime
 def test_the_plant_reacts_to_a_stopped_sender_and_recovers(run):
     losses = _losses(run.recording)
-    loss = _assert_safe_state(run.recording, _loss_after(losses, STOP[0]), run.nodes["plant"].jitter.max)
+    loss = _assert_safe_state(run, _loss_after(losses, STOP[0]))
     assert STOP[1] - 2 * TRANSPORT <= loss.next_command <= STOP[1] + CYCLE + TRANSPORT
     # the same controller process goes on: the plant is back to Running at once, traction quickly
     assert loss.resumed - loss.next_command <= 2 * CYCLE + 0.010 + 2 * TRANSPORT
     assert loss.torque_resumed is not None and loss.torque_resumed - loss.next_command < 0.3
     # any other gap (random drops, real-time stalls): where the plant's torque dropped, it dropped in time
     for other in losses:
-        assert other.time_to_safe is None or other.time_to_safe <= _reaction_bound(run.nodes["plant"].jitter.max)
+        assert other.time_to_safe is None or other.time_to_safe <= _reaction_bound(run)
 
 
 @pytest.mark.realtime
