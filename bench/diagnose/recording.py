@@ -18,7 +18,10 @@ Steps
 3. Smoother on the controller's model (:class:`controller.params.WheelsetModel`) built from the recording's
    ``drive`` metadata (wheel radius, inertia, mass per axle, wheel load: written by
    :func:`bench.lockstep.run_scenario`); ``load`` (the wheel load [N], like ``bench creep --load``) and the
-   other keywords fill what the metadata lacks (logs of other formats carry none).
+   other keywords fill what the metadata lacks (logs of other formats carry none). The model's vehicle
+   has no running resistance or grade; both are known (Davis A, B, C of the metadata, the grade of the
+   ``RailCondition`` frames), so the smoother runs on the radar plus their integrated deceleration
+   (:func:`speed_deficit`) and it comes off the smoothed speed; the acceleration noise is then small.
 4. Rows, one every ``period`` seconds (default 50 ms: neighbouring 5 ms steps of a smoothed sequence are
    strongly correlated, and the diagnosis treats rows as independent): creepage ξ and traction coefficient
    μ = F/N (axle force over axle load = wheel force over wheel load) from the smoothed state, the speed v.
@@ -31,10 +34,12 @@ Steps
    them, so they must be wide enough to hold a full sweep each.
 
 Accuracy against the plant's truth (tests/bench/test_diagnose_recording.py, 8 s creep sweeps 0.2..10 %
-from standstill, seed 1; null / k_slope 0.3 / she-thermal): RMS error of creepage 1.5e-3 / 1.6e-3 / 1.9e-3,
-of μ 1.3e-3 / 1.2e-3 / 5.0e-3. The creepage error is the 1 % radar averaged by the smoother (≈1 cm/s of
-ground speed); on the steep linear part of a creep curve it is a large force error, so a diagnosis of a
-reconstruction tends to add a ``creepage_offset``.
+from standstill, seed 1; null / k_slope 0.3 / she-thermal / both): RMS error of creepage 5.2e-4 / 5.3e-4 /
+7.8e-4 / 6.2e-4 (mean +1.0..1.5e-4; seeds 2-4: +2.7..6.8e-4), of μ 1.3e-3 / 1.2e-3 / 5.0e-3 / 2.8e-3. The
+remaining creepage error is the 1 % radar averaged over the record (≈6 mm/s at 12 m/s); the smoother's
+creepage std (``creepage_std`` of the table, ≈5e-4) matches it (normalised RMS 0.8..1.4), and the diagnosis
+takes it as a noise floor. Without the running resistance in the model the creepage is biased low by
+≈4e-4, enough for a diagnosis to name a spurious ``creepage_offset``.
 """
 from __future__ import annotations
 

@@ -1,16 +1,17 @@
 """Creep characteristics reconstructed from lockstep recordings, checked against the plant's truth channels.
 
-Three 8 s creepage sweeps (0.2 .. 10 %, bench.diagnose.sweep) from standstill, seed 1: plain SHE on a smooth
-rail (no effect), SHE with roughness 0.3 (k_slope = 0.3: reduced initial slope) and she-thermal with a strong
-fall of mu (dmu = -0.25 at friction 0.30, over 150 K). The reconstruction never reads PlantTruth; the tests
-read it to check. Measured (this machine, seed 1): creepage RMS error 1.5e-3 / 1.6e-3 / 1.9e-3 and mu RMS
-error 1.3e-3 / 1.2e-3 / 5.0e-3 (null / rough / thermal), 75-116 rows kept of 161. The bounds below (3e-3 and
-1e-2) sit at a half of the 0.02 scatter of F/N that the diagnosis assumes for measured data.
+Four 8 s creepage sweeps (0.2 .. 10 %, bench.diagnose.sweep) from standstill, seed 1: plain SHE on a smooth
+rail (no effect), SHE with roughness 0.3 (k_slope = 0.3: reduced initial slope), she-thermal with a strong
+fall of mu (dmu = -0.25 at friction 0.30, over 150 K), and both (roughness 0.3 with she-thermal). The
+reconstruction never reads PlantTruth; the tests read it to check. Measured (seed 1): creepage RMS error
+5.2e-4 / 5.3e-4 / 7.8e-4 / 6.2e-4, mu RMS error 1.3e-3 / 1.2e-3 / 5.0e-3 / 2.8e-3 (null / rough / thermal /
+both), 100-137 rows kept of 161. The creepage bounds follow from the radar: 1 % at ~12 m/s averaged over the
+~400 readings of a record is ~6 mm/s, i.e. ~5e-4 of creepage; the mu bound sits at half the 0.02 scatter of
+F/N that the diagnosis assumes for measured data.
 
-Known limit: the creepage error (about 1e-3, the 1 % radar averaged by the smoother) is a large force error on
-the steep linear part of the curve, so the diagnosis of a reconstruction also names ``creepage_offset`` (and
-on the null case a mild ``reduced_initial_slope``); the tests require the hidden effect to be named and no
-falling-friction effect where none is hidden.
+The diagnosis of each reconstruction names exactly the hidden effects: the rows carry the smoother's
+creepage std, and on the steep part of the curve that is a large force uncertainty (bench.diagnose.select
+.noise_floor), so the residual creepage error no longer reads as a creepage offset or a reduced slope.
 """
 from __future__ import annotations
 
@@ -21,13 +22,14 @@ import can
 import numpy as np
 import pytest
 
-from bench.diagnose.recording import (ReconstructionOptions, interval_torque, read_recording,
-                                      read_recording_table, read_samples)
+from bench.diagnose.recording import (ReconstructionOptions, interval_torque, read_metadata, read_recording,
+                                      read_recording_table, read_samples, reconstruct, speed_deficit,
+                                      wheelset_model)
 from bench.diagnose.sweep import CREEP_SWEEP_SCENARIO, CreepSweep, run_sweep
 from bench.logs import read_log
 from bench.scenario import DemandEvent, RailEvent
 from bench.summary import load_trace
-from plant.drive import DriveParams
+from plant.drive import GRAVITY, DriveParams
 from plant.errors import ParameterError
 
 TRUTH_IDS = (1024, 1040)  # PlantTruth, PlantTruthPeak
@@ -40,6 +42,11 @@ CASES = {
                        drive=DriveParams(law="she-thermal", max_torque=60e3,
                                          law_params={"dmu": -0.25, "dtheta": 150.0})),
 }
+CASES["rough_thermal"] = replace(CASES["thermal"], name="creep-sweep-rough-thermal-v1",
+                                 events=CASES["rough"].events)
+#: the effects hidden in each case
+HIDDEN = {"null": set(), "rough": {"reduced_initial_slope"}, "thermal": {"thermal_friction"},
+          "rough_thermal": {"reduced_initial_slope", "thermal_friction"}}
 
 
 @pytest.fixture(scope="module")
@@ -67,10 +74,15 @@ def _truth_errors(path: Path, rec):
 @pytest.mark.parametrize("case", list(CASES))
 def test_reconstruction_matches_the_truth_channels(recordings, reconstructions, case):
     rec, e_xi, e_mu, xi, _ = _truth_errors(recordings[case], reconstructions[case])
-    assert len(rec.table) >= 60
-    assert np.sqrt(np.mean(e_xi ** 2)) < 3e-3
+    assert len(rec.table) >= 80
+    assert np.sqrt(np.mean(e_xi ** 2)) < 1.5e-3
+    assert abs(np.mean(e_xi)) < 1e-3
     assert np.sqrt(np.mean(e_mu ** 2)) < 1e-2
     assert abs(np.mean(e_mu)) < 3e-3
+    # the smoother's creepage std is calibrated: normalised errors of about unit size
+    z = e_xi / rec.table.creepage_std
+    assert 0.4 < np.sqrt(np.mean(z ** 2)) < 2.5
+    np.testing.assert_array_equal(rec.table.creepage_std, rec.creepage_std)
     # the sweep reached both ends of the creep curve
     assert xi.min() < 0.006 and xi.max() > 0.04
 
@@ -150,25 +162,62 @@ def test_sweep_setpoint_is_a_log_triangle():
         CreepSweep(low=0.1, high=0.01)
 
 
-@pytest.mark.parametrize("case, hidden", [("rough", "reduced_initial_slope"), ("thermal", "thermal_friction")])
-def test_diagnose_names_the_hidden_effect(reconstructions, case, hidden):
+@pytest.mark.parametrize("case", list(CASES))
+def test_diagnose_names_exactly_the_hidden_effects(reconstructions, case):
     from bench.diagnose.select import diagnose
 
     d = diagnose(reconstructions[case].table)
-    named = {v.name for v in d.verdicts if v.present}
-    assert hidden in named
-    if case == "rough":
-        assert "thermal_friction" not in named and "slip_velocity_friction" not in named
-        assert 0.15 < d.selected.fit.values["k_slope"] < 0.45  # the rail's roughness is 0.3
+    assert set(d.causes) == HIDDEN[case]
+    values = d.selected.fit.values
+    assert values["mu"] == pytest.approx(0.35, abs=0.015)  # the rail's friction
+    if "reduced_initial_slope" in HIDDEN[case]:
+        assert values["k_slope"] == pytest.approx(0.3, abs=0.05)  # the rail's roughness
 
 
-def test_diagnose_of_the_null_case_names_no_falling_friction(reconstructions):
-    from bench.diagnose.select import diagnose
+def test_the_running_resistance_is_what_removes_the_creepage_bias(recordings, reconstructions):
+    """Leaving the resistance out of the reconstruction biases the creepage low (the model vehicle coasts
+    faster than the real one): the modelled reconstruction's bias is the smaller by far."""
+    path = recordings["null"]
+    samples, meta = read_samples(path), read_metadata(path)
+    options = ReconstructionOptions()
+    table, t, *_ = reconstruct(samples, wheelset_model(meta, options), options, davis=(0.0, 0.0, 0.0))
+    truth = load_trace(path, ("PlantTruth",))["PlantTruth"]
+    bias_off = np.mean(table.creepage - np.interp(t, truth["t"], truth["TrueCreepage"]))
+    rec = reconstructions["null"]
+    bias_on = np.mean(rec.table.creepage - np.interp(rec.time_s, truth["t"], truth["TrueCreepage"]))
+    assert bias_off < -3e-4
+    assert abs(bias_on) < 0.5 * abs(bias_off)
 
-    d = diagnose(reconstructions["null"].table)
-    named = {v.name for v in d.verdicts if v.present}
-    assert not named & {"thermal_friction", "slip_velocity_friction"}
-    assert d.selected.fit.values["mu"] == pytest.approx(0.35, abs=0.01)
+
+def test_speed_deficit_integrates_resistance_and_grade():
+    t = np.arange(0.0, 2.0, 0.005)
+    speed = np.full(t.size, 10.0)
+    speed[1::2] = np.nan  # readings on every other step
+    mass, davis = 30e3, (600.0, 10.0, 1.0)
+    grade = np.full(t.size, 5.0)  # 5 permille uphill
+    deficit = speed_deficit(t, speed, grade, mass, davis)
+    rate = (600.0 + 10.0 * 10.0 + 100.0) / mass + GRAVITY * 5e-3
+    np.testing.assert_allclose(deficit, rate * t, rtol=1e-9, atol=1e-12)
+    assert speed_deficit(t, speed, None, mass, (0.0, 0.0, 0.0)) == pytest.approx(np.zeros(t.size))
+
+
+def test_noise_floor_is_the_scale_without_uncertainty_columns_and_grows_on_the_steep_part(reconstructions):
+    from bench.diagnose.effects import Conditions, Model
+    from bench.diagnose.fit import fit_model
+    from bench.diagnose.io import ContactOptions
+    from bench.diagnose.select import noise_floor
+    from bench.diagnose.table import CreepTable
+
+    table = reconstructions["rough"].table
+    cond = Conditions.from_table(table, ContactOptions().contact(table))
+    fit = fit_model(Model(("reduced_initial_slope",)), cond, table.traction_coeff)
+    bare = {k: v for k, v in table.as_columns().items() if not k.endswith("_std")}
+    assert noise_floor(CreepTable(**bare), cond, fit, 0.01) == 0.01
+    floor = noise_floor(table, cond, fit, 0.01)
+    assert np.all(floor >= 0.01)
+    steep, flat = table.creepage < 0.004, table.creepage > 0.05
+    assert steep.sum() >= 3 and flat.sum() >= 3
+    assert np.median(floor[steep]) > 2.0 * np.median(floor[flat])
 
 
 def test_bench_diagnose_reads_a_recording(recordings, capsys):
