@@ -7,6 +7,12 @@ BIC = D + k ln n. The selected model has the lowest BIC among the candidates who
 (BIC without it − BIC with it, > 0 for present effects). Thermal and slip-velocity friction are reported as
 both consistent when swapping one for the other costs less than ``ambiguity_bic``.
 
+Noise floor: where the table carries its source's own uncertainty (``creepage_std``, ``traction_coeff_std``:
+a reconstruction from a recording), s becomes a per-row scale sigma_i (:func:`noise_floor`) in the deviance,
+the materiality test and the outlier mask. A creepage error moves a point along the curve, so on the steep
+linear part sigma_i is large: a creepage offset or a reduced slope must then show beyond the data's own
+creepage uncertainty. Tables without those columns (CSV tests, synthetic data) are diagnosed as before.
+
 Held-out check: leave one speed group out (refit on the others, warm-started, predict the group left out);
 with a single speed group, 5 seeded random folds. RMSE and MAE count the inliers: points that neither the
 baseline nor the extended model fits within 5 s are outliers and left out of both.
