@@ -24,9 +24,10 @@ def test_bench_run_writes_mcap_png_and_prints_summary(tmp_path: Path, capsys: py
     assert float(speed_line.split()[2]) > 1.0
 
 
-def test_realtime_is_refused_with_a_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    assert main(["run", "--realtime", "--out", str(tmp_path)]) == 1
-    assert "not available yet" in capsys.readouterr().err
+def test_realtime_bus_options_are_checked_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    # the real-time run itself: tests/bench/test_realtime_faults.py
+    assert main(["run", "--realtime", "--interface", "remote", "--out", str(tmp_path)]) == 1
+    assert "--channel" in capsys.readouterr().err
 
 
 def test_unknown_scenario_and_law_are_one_line_errors(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
