@@ -68,9 +68,10 @@ def controller_metadata(name: str, params: Any) -> dict[str, object]:
 
 def run_with_controller(scenario, name: str = DEFAULT_CONTROLLER, *, out_path, params: Any = None,
                         seed: int = 0, duration_s: float | None = None, codec: Codec | None = None,
-                        dbc_file=None, progress=None):
+                        dbc_file=None, progress=None, extra_metadata: dict[str, dict[str, object]] | None = None):
     """:func:`bench.lockstep.run_scenario` with controller ``name`` (``params`` default: calibrated for the
-    scenario's drive); the recording's ``controller`` metadata names it and its parameters."""
+    scenario's drive); the recording's ``controller`` metadata names it and its parameters, ``extra_metadata``
+    adds records (e.g. ``law_params``: the ``bench run --param`` values as given)."""
     from .lockstep import run_scenario
 
     codec = codec or Codec.from_dbc(dbc_file)
@@ -79,7 +80,7 @@ def run_with_controller(scenario, name: str = DEFAULT_CONTROLLER, *, out_path, p
     node = controller_node(name, scenario.drive, codec=codec, params=params)
     return run_scenario(scenario, out_path=out_path, seed=seed, duration_s=duration_s, codec=codec,
                         dbc_file=dbc_file, progress=progress, controller=node,
-                        extra_metadata={"controller": controller_metadata(name, params)})
+                        extra_metadata={"controller": controller_metadata(name, params), **(extra_metadata or {})})
 
 
 __all__ = ["COMPARED", "DEFAULT_CONTROLLER", "calibrated_params", "controller_metadata", "controller_node",

@@ -19,15 +19,26 @@ The suite (all at full demand, she-thermal law, seeds chosen by the caller):
   again: the peak collapses by a factor 3.5 and comes back; overshoot and recovery time are measured at 10 s.
 - ``wet-to-dry-v1`` (30 s): standstill start on a wet rail (0.15), dry (0.35) from 12 s: the peak creepage
   moves up, a controller must follow it up (a falling-only search stays at the wet optimum).
-- ``high-speed-v1`` (20 s): from 45 m/s on a dry rail: the contact is hot (Θ ∝ √v0), μ falls steeply beyond
-  the peak, so a fixed creepage set point beyond the peak costs the most here.
+- ``high-speed-v1`` (20 s): from 45 m/s on a dry rail, the light default train (it reaches ~80 m/s). Kept for
+  old recordings; the suite uses v2.
+- ``high-speed-v2`` (20 s): where the thermal effect is largest within physically grounded values: a heavy
+  train (120 t per driven axle, so 20 s of full traction stay within 50-58 m/s), CONTACT's μ(Θ) at the rail
+  level (μ_ref 0.30, Δμ −0.19 over 400 K, PHYSICS §7, not rescaled: ``reference_friction`` 0.30), roughness
+  0.3, and a tread pre-heated to 30 K by earlier slipping (about its steady rise at full adhesion at 50 m/s,
+  below PHYSICS §6's bound, the flash rise at the peak: 34-38 K). What the thermal effect does here
+  (:func:`plant.peak.creep_peak`, quasi-static): the peak F/N falls from 0.340 at 5 m/s (cold, dry 0.35) to
+  0.281 at 50 m/s (cold, 0.30) and 0.268 with the hot tread, and the peak creepage falls with it, from 1.6 %
+  to 1.26 % and 1.21 %. The curve stays flat around the peak: at 50 m/s with the hot tread a set point of
+  1.6 % gives 98.5 % of the peak force, 1.85 % gives 97.3 %. So a fixed set point tuned at low speed sits
+  beyond the peak here, but the cost is 1.5-3 %, not more: the temperature rise Θ ∝ √v0 ξ T grows slowly
+  with the creepage, so μ(Θ) flattens the curve beyond the peak rather than making it fall steeply.
 - ``long-climb-v1`` (90 s): a heavy train (120 t per driven axle) on a 30 ‰ grade from 10 m/s: a long spell at
   moderate speed with the adhesion fully used, so the wheel tread heats up.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Union
+from typing import Mapping, Union
 
 from plant.drive import DriveParams, DriveState
 from plant.errors import ParameterError, check_positive, check_range
@@ -86,7 +97,10 @@ class Scenario:
         Plant parameters.
     description : str
     initial_speed : float
-        Vehicle speed at the start [m/s]; the wheel starts rolling without creep (omega = v / R), cold.
+        Vehicle speed at the start [m/s]; the wheel starts rolling without creep (omega = v / R).
+    initial_theta_bulk : float
+        Wheel tread bulk temperature rise above ambient at the start [K] (0: cold; > 0: a tread pre-heated by
+        earlier slipping).
     """
 
     name: str
@@ -95,10 +109,12 @@ class Scenario:
     drive: DriveParams = field(default_factory=DriveParams)
     description: str = ""
     initial_speed: float = 0.0
+    initial_theta_bulk: float = 0.0
 
     def __post_init__(self) -> None:
         check_positive("duration", self.duration, unit="s")
         check_range("initial_speed", self.initial_speed, 0.0, 100.0, unit="m/s")
+        check_range("initial_theta_bulk", self.initial_theta_bulk, 0.0, 1000.0, unit="K")
         if "-v" not in self.name:
             raise ParameterError(f"name: expected '<name>-v<version>', got {self.name!r}")
         times = [e.t for e in self.events]
@@ -109,15 +125,59 @@ class Scenario:
         """The same scenario with another creep law (its default parameters, the drive's law_params dropped)."""
         return replace(self, drive=replace(self.drive, law=law, law_params=()))
 
+    def with_law_params(self, params: Mapping[str, float]) -> "Scenario":
+        """The same scenario with creep-law parameters set on its plant (``bench run --param``).
+
+        The values are those of the law at the scenario's FIRST rail condition (as a fit from
+        ``bench diagnose`` gives them). The drive sets the friction level, roughness and bulk temperature from
+        the rail and the state at every evaluation (:mod:`plant.drive`), so those keys act there:
+
+        - ``mu`` / ``mu_ref`` / ``mu0`` (the law's friction level): every rail event's friction is scaled by
+          value / the first one's (a low-adhesion patch keeps its depth relative to the dry rail);
+        - ``dmu``: set with ``reference_friction`` = the first rail level (``mu_ref`` when given), so it holds
+          there unscaled;
+        - ``k_slope``: the roughness of every rail event;
+        - ``theta_bulk``: the tread's initial bulk rise ``initial_theta_bulk`` [K];
+        - any other key: the drive's ``law_params``.
+
+        Unknown keys raise ParameterError naming the key and the law's parameters; values are range-checked by
+        the law.
+        """
+        law = self.drive.creep_law
+        names = [spec.name for spec in law.params]
+        for key in params:
+            if key not in names:
+                raise ParameterError(f"--param: unknown parameter {key!r} of law {law.full_name}; expected one of "
+                                     f"{', '.join(names)}")
+        law.resolve_params(params)                         # out-of-range values raise, naming the parameter
+        values = {k: float(v) for k, v in params.items()}
+        rails = [e for e in self.events if isinstance(e, RailEvent)]
+        first = rails[0].friction if rails else 0.35
+        level = next((values.pop(k) for k in ("mu", "mu_ref", "mu0") if k in values), None)
+        roughness = values.pop("k_slope", None)
+        theta_bulk = values.pop("theta_bulk", self.initial_theta_bulk)
+        scale = 1.0 if level is None else level / first
+
+        def rail(e: Event) -> Event:
+            if not isinstance(e, RailEvent):
+                return e
+            return replace(e, friction=e.friction * scale, roughness=e.roughness if roughness is None else roughness)
+
+        drive = replace(self.drive, law_params=tuple({**dict(self.drive.law_params), **values}.items()))
+        if "dmu" in values:
+            drive = replace(drive, reference_friction=first if level is None else level)
+        return replace(self, events=tuple(rail(e) for e in self.events), drive=drive, initial_theta_bulk=theta_bulk)
+
     def metadata(self) -> dict[str, str]:
         """Flat string description for recordings."""
         return {"scenario": self.name, "duration_s": repr(self.duration), "description": self.description,
-                "initial_speed_m_s": repr(self.initial_speed), "events": "; ".join(repr(e) for e in self.events)}
+                "initial_speed_m_s": repr(self.initial_speed), "initial_theta_bulk_K": repr(self.initial_theta_bulk),
+                "events": "; ".join(repr(e) for e in self.events)}
 
     def initial_state(self) -> DriveState:
-        """The plant's state at t = 0: ``initial_speed`` rolling without creep, cold wheel."""
+        """The plant's state at t = 0: ``initial_speed`` rolling without creep, tread at ``initial_theta_bulk``."""
         v = float(self.initial_speed)
-        return DriveState(speed=v, omega=v / self.drive.wheel_radius)
+        return DriveState(speed=v, omega=v / self.drive.wheel_radius, theta_bulk=float(self.initial_theta_bulk))
 
 
 _REGISTRY: dict[str, Scenario] = {}
@@ -163,6 +223,13 @@ DEFAULT_SCENARIO = register_scenario(Scenario(
 ))
 
 
+#: high-speed-v2's plant (module docstring): a heavy train, so that 20 s at full traction stay within
+#: 50-60 m/s, and CONTACT's temperature law at the rail's level 0.30 (dmu -0.19 over 400 K, not rescaled)
+HIGH_SPEED_DRIVE = DriveParams(mass=120e3, reference_friction=0.30, law_params=(("dmu", -0.19),))
+#: high-speed-v2's initial tread bulk rise [K]: about the steady rise at full adhesion at 50 m/s (28-30 K,
+#: plant.heating), below PHYSICS section 6's bound (the flash rise at the peak, 34-38 K at 50-60 m/s)
+HOT_TREAD_K = 30.0
+
 #: the comparison suite (module docstring); ``default-v1`` above stays as it was
 SUITE = tuple(register_scenario(s) for s in (
     Scenario(name="dry-start-v1", duration=20.0,
@@ -182,4 +249,9 @@ SUITE = tuple(register_scenario(s) for s in (
     Scenario(name="long-climb-v1", duration=90.0, initial_speed=10.0, drive=DriveParams(mass=120e3),
              events=(DemandEvent(0.0, 1.0), RailEvent(0.0, 0.35, condition="Dry", grade=30.0)),
              description="heavy train (120 t per driven axle) on a 30 permille grade from 10 m/s: the wheel heats"),
+    Scenario(name="high-speed-v2", duration=20.0, initial_speed=50.0, initial_theta_bulk=HOT_TREAD_K,
+             drive=HIGH_SPEED_DRIVE,
+             events=(DemandEvent(0.0, 1.0), RailEvent(0.0, 0.30, roughness=0.3, condition="Dry"),),
+             description="heavy train (120 t per driven axle) at full demand from 50 m/s, CONTACT's mu(theta) "
+                         "(0.30, -0.19 over 400 K), tread pre-heated to 30 K: the peak creepage falls to 1.2 %"),
 ))

@@ -8,16 +8,18 @@ for missing frames) for their creepage measurement and their adhesion estimate, 
 
 ``constant-creepage``
     The common-practice PI of :mod:`controller.creep_pi` (:func:`creep_pi_step`) at a fixed creepage set
-    point (1 %), on the filter's creepage.
+    point, on the filter's creepage: :data:`CONSTANT_CREEPAGE_SETPOINT`, the same in every scenario.
 ``creep-speed``
     Drive speed = train speed + a fixed fraction of the nominal slip speed at the adhesion peak: a wheel-speed
     reference ``omega_ref = (v + k v_slip_peak) / R`` (``v`` the filter's ground speed) and a PI on the wheel
     speed. The slip *speed* is fixed, so the creepage it implies falls as 1/v.
 ``oracle``
     The constant-creepage loop with its set point at the TRUE peak creepage of the plant, taken from the
-    bench-only ``PlantTruthPeak.PeakCreepage`` (:meth:`OracleController.observe_truth_peak`). No real ECU can
-    know it: this is the upper bound the other controllers are measured against, and the only controller
-    allowed to read plant truth.
+    bench-only ``PlantTruthPeak.PeakCreepage`` (:meth:`OracleController.observe_truth_peak`), acting on the
+    TRUE creepage ``PlantTruth.TrueCreepage`` (:meth:`OracleController.observe_truth`) instead of the filter's
+    (which reads 0.2-0.3 % low near the peak: on the estimate the loop would sit beyond the peak). No real ECU
+    can know either: this is the upper bound the other controllers are measured against, and the only
+    controller allowed to read plant truth. The filter still runs for its mu estimate.
 ``peak-seeking``
     :class:`controller.slip_controller.SlipController` (the Kalman slope estimate moves the set point toward
     the adhesion maximum).
@@ -85,9 +87,17 @@ class BaselineParams:
         return self.estimator.dt
 
 
+#: the constant-creepage baseline's set point [-], the same in every scenario: tuned once, the way practice
+#: does, on the dry start (``dry-start-v1``, seed 0, on this filter's creepage): mean force 67.34 / 68.27 /
+#: 68.34 / 68.28 / 67.98 / 67.61 kN at 1.0 / 1.2 / 1.3 / 1.4 / 1.6 / 1.8 %. (The true dry-rail optimum at
+#: low speed is 1.6-1.7 %; the filter's creepage reads low near the peak, so the tuned value is lower.)
+CONSTANT_CREEPAGE_SETPOINT = 0.013
+
+
 @dataclass(frozen=True)
 class ConstantCreepageParams(BaselineParams):
-    """Constant-creepage PI (and the oracle's loop): ``pi.setpoint`` [-], ``pi.kp`` [N m], ``pi.ki`` [N m/s]
+    """Constant-creepage PI (and the oracle's loop): ``pi.setpoint`` [-] (default
+    :data:`CONSTANT_CREEPAGE_SETPOINT`), ``pi.kp`` [N m], ``pi.ki`` [N m/s]
     (``pi.max_torque`` and ``pi.wheel_radius`` are not used: those of the baseline and its model are).
 
     The gains hold at ``gain_speed`` [m/s] and are scheduled in proportion to the speed, max(|v|, v_reg) /
@@ -95,7 +105,7 @@ class ConstantCreepageParams(BaselineParams):
     tuned at 20 m/s chatter on the estimate's noise near standstill and are sluggish at 45 m/s).
     """
 
-    pi: CreepPIParams = field(default_factory=CreepPIParams)
+    pi: CreepPIParams = field(default_factory=lambda: CreepPIParams(setpoint=CONSTANT_CREEPAGE_SETPOINT))
     gain_speed: float = 20.0
 
     def __post_init__(self) -> None:
@@ -176,9 +186,13 @@ def wheel_speed_loop(state: BaselineState, xi: float, omega: float, v: float, li
 
 
 def baseline_step(state: BaselineState, inputs: ControllerInputs, params: BaselineParams, mats: FilterMatrices,
-                  loop: Loop) -> tuple[BaselineState, ControllerOutputs]:
+                  loop: Loop, *, measured_creepage: float | None = None) -> tuple[BaselineState, ControllerOutputs]:
     """One step of ``params.dt``: filter, sensor supervision, then ``loop`` limited to [0, demand] and the
-    torque rise rate."""
+    torque rise rate.
+
+    ``measured_creepage`` [-]: when given (the oracle's true creepage), the loop and the engage / hand-back
+    logic act on it (no uncertainty) instead of the filter's creepage; the filter still runs (mu estimate).
+    """
     dt, model = params.dt, params.model
     demand = max(0.0, min(float(inputs.demand) if inputs.demand is not None else state.demand, params.max_torque))
     feedback = float(inputs.motor_torque) if inputs.motor_torque is not None else state.torque_feedback
@@ -196,6 +210,8 @@ def baseline_step(state: BaselineState, inputs: ControllerInputs, params: Baseli
                               params.estimator)
     state = replace(state, x=x, P=p)
     xi, xi_var = creepage(x, p, model)
+    if measured_creepage is not None:
+        xi, xi_var = float(measured_creepage), 0.0
     if (state.wheel_age > params.wheel_timeout or state.torque_age > params.torque_timeout
             or state.radar_age > params.radar_timeout):
         torque = max(0.0, state.torque - params.timeout_ramp * dt)
@@ -242,14 +258,26 @@ class BaselineController:
 
 
 class OracleController(BaselineController):
-    """The constant-creepage loop at the plant's TRUE peak creepage (bench-only upper bound, see module doc)."""
+    """The constant-creepage loop on the plant's TRUE creepage at its TRUE peak creepage (bench-only upper
+    bound, see module doc). Until the first ``PlantTruth`` frame it acts on the filter's creepage."""
 
     def __init__(self, params: ConstantCreepageParams) -> None:
         super().__init__(params, creepage_loop, setpoint=params.pi.setpoint)
+        #: latest ``PlantTruth.TrueCreepage`` [-] (None: none received yet)
+        self.true_creepage: float | None = None
 
     def observe_truth_peak(self, peak_creepage: float) -> None:
         """Take ``PlantTruthPeak.PeakCreepage`` [-] as the set point (clipped to the PI's range [1e-4, 0.5])."""
         self.state = replace(self.state, setpoint=float(np.clip(peak_creepage, 1e-4, 0.5)))
+
+    def observe_truth(self, true_creepage: float) -> None:
+        """Take ``PlantTruth.TrueCreepage`` [-] as the creepage the loop acts on from the next step on."""
+        self.true_creepage = float(true_creepage)
+
+    def step(self, inputs: ControllerInputs) -> ControllerOutputs:
+        self.state, out = baseline_step(self.state, inputs, self.params, self._mats, self._loop,
+                                        measured_creepage=self.true_creepage)
+        return out
 
 
 class Controller(Protocol):
@@ -262,7 +290,9 @@ class Controller(Protocol):
 
 @dataclass(frozen=True)
 class ControllerSpec:
-    """A registered controller: its parameter class, how to build it, and whether it reads plant truth."""
+    """A registered controller: its parameter class, how to build it, and whether it reads plant truth
+    (``reads_truth_peak``: it consumes the bench-only ``PlantTruth`` and ``PlantTruthPeak`` frames through
+    ``observe_truth(TrueCreepage)`` and ``observe_truth_peak(PeakCreepage)``; only the oracle does)."""
 
     name: str
     params_class: type
@@ -300,11 +330,12 @@ CONTROLLERS: dict[str, ControllerSpec] = {s.name: s for s in (
                    "Kalman adhesion + slope estimate, set point moved toward the adhesion peak"),
     ControllerSpec("constant-creepage", ConstantCreepageParams,
                    lambda p: BaselineController(p, creepage_loop, setpoint=p.pi.setpoint),
-                   "PI at a fixed creepage set point (1 %), common practice"),
+                   "PI at a fixed creepage set point (1.3 %, tuned once on the dry start), common practice"),
     ControllerSpec("creep-speed", CreepSpeedParams, lambda p: BaselineController(p, wheel_speed_loop),
                    "wheel-speed PI at train speed + a fixed fraction of the nominal peak slip speed"),
     ControllerSpec("oracle", ConstantCreepageParams, OracleController,
-                   "creepage PI at the TRUE peak creepage (reads PlantTruthPeak): the upper bound",
+                   "creepage PI on the TRUE creepage at the TRUE peak creepage (reads PlantTruth and "
+                   "PlantTruthPeak): the upper bound",
                    reads_truth_peak=True),
 )}
 

@@ -24,7 +24,14 @@ from plant.errors import ParameterError
 KEYS = ("mean_tractive_force_N", "force_ratio_to_oracle", "utilisation", "mu_rms_error",
         "max_creepage_over_optimum", "recovery_time_s")
 #: the suite compared by default
-DEFAULT_SCENARIOS = ("dry-start-v1", "adhesion-patch-v1", "wet-to-dry-v1", "high-speed-v1", "long-climb-v1")
+DEFAULT_SCENARIOS = ("dry-start-v1", "adhesion-patch-v1", "wet-to-dry-v1", "high-speed-v2", "long-climb-v1")
+#: the high-speed thermal scenario of the issue's target
+HIGH_SPEED = "high-speed-v2"
+#: how far a controller's mean force may exceed the oracle's before the oracle is no upper bound [-]: the
+#: oracle holds the true creepage at the true peak creepage, which PlantTruthPeak gives to ~1 % of itself (a
+#: cost of ~1e-4 on the flat top); what remains is the run-to-run spread of the same loop under different
+#: sensor-noise sequences and transients, a few 1e-3 (README "Controller comparison")
+ORACLE_TOLERANCE = 0.005
 
 
 def add_subparser(subparsers: argparse._SubParsersAction) -> None:
@@ -120,10 +127,10 @@ def targets(doc: dict, spins: dict[str, dict[str, float]], *, controller: str = 
     for scenario, bound in (("dry-start-v1", 0.97), ("adhesion-patch-v1", 0.93)):
         r = get(scenario, controller, "force_ratio_to_oracle")
         out.append(Target(f"{scenario}: mean force / oracle's", r, f">= {bound:.2f}", check(r, lambda v: v >= bound)))
-    ps, cc = get("high-speed-v1", controller, "mean_tractive_force_N"), get("high-speed-v1", "constant-creepage",
-                                                                           "mean_tractive_force_N")
+    ps, cc = get(HIGH_SPEED, controller, "mean_tractive_force_N"), get(HIGH_SPEED, "constant-creepage",
+                                                                       "mean_tractive_force_N")
     gain = None if ps is None or not cc else ps / cc - 1.0
-    out.append(Target("high-speed-v1: mean force over constant-creepage PI's - 1", gain, ">= 0.05",
+    out.append(Target(f"{HIGH_SPEED}: mean force over constant-creepage PI's - 1", gain, ">= 0.05",
                       check(gain, lambda v: v >= 0.05)))
     mu = [v for v in (get(sc, controller, "mu_rms_error") for sc in s) if v is not None]
     worst_mu = max(mu) if mu else None
@@ -133,7 +140,18 @@ def targets(doc: dict, spins: dict[str, dict[str, float]], *, controller: str = 
     worst_spin = max(spin) if spin else None
     out.append(Target("longest spell beyond 3x optimal creepage [s] (worst scenario)", worst_spin, "<= 0.5 s",
                       check(worst_spin, lambda v: v <= 0.5)))
+    excess = oracle_excess(doc)
+    out.append(Target("oracle is the upper bound: best force / oracle's - 1 (worst)", excess,
+                      f"<= {ORACLE_TOLERANCE:g}", check(excess, lambda v: v <= ORACLE_TOLERANCE)))
     return out
+
+
+def oracle_excess(doc: dict) -> float | None:
+    """The most any controller's mean force exceeds the oracle's in the same scenario, force ratio - 1 [-]
+    (None: no scenario with the oracle and another controller)."""
+    ratios = [float(m["force_ratio_to_oracle"]) for per in doc["scenarios"].values() for name, m in per.items()
+              if name != "oracle" and m.get("force_ratio_to_oracle") is not None]
+    return max(ratios) - 1.0 if ratios else None
 
 
 def table(doc: dict, spins: dict[str, dict[str, float]]) -> str:
@@ -248,7 +266,7 @@ def run(args: argparse.Namespace) -> int:
     doc = comparison(metrics)
     print(table(doc, spins))
     print()
-    print("targets (peak-seeking):")
+    print("targets (peak-seeking; the last: every controller):")
     for target in targets(doc, spins):
         print(f"  {target}")
     if not args.no_plot:

@@ -31,6 +31,11 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> None:
                    help="the controller's parameters as JSON (default: its defaults calibrated for the scenario's "
                         "vehicle)")
     p.add_argument("--law", default=None, help="creep law name (default: the scenario's, she-thermal)")
+    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                   help="a creep-law parameter of the plant (repeatable; the law of --law, else the scenario's), as "
+                        "`bench diagnose` prints them: the values hold at the scenario's first rail condition "
+                        "(mu/mu_ref/mu0 scale the rail's friction levels, k_slope sets the roughness, theta_bulk "
+                        "the tread's initial bulk rise; bench.scenario.Scenario.with_law_params)")
     p.add_argument("--out", type=Path, default=Path("logs"), metavar="DIR", help="output directory (logs/)")
     add_dbc_option(p)
     p.add_argument("--interface", default="virtual",
@@ -47,7 +52,26 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def parse_params(items: list[str]) -> dict[str, float]:
+    """``--param KEY=VALUE`` strings as a dict of floats (a key given twice: the last wins)."""
+    out: dict[str, float] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ParameterError(f"--param: expected KEY=VALUE, got {item!r}")
+        try:
+            out[key] = float(value)
+        except ValueError:
+            raise ParameterError(f"--param {key}: expected a number, got {value!r}") from None
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
+    params = parse_params(getattr(args, "param", []) or [])
+    if args.realtime and params:
+        raise ParameterError("--param: creep-law parameters are applied in the lockstep mode only "
+                             "(run without --realtime)")
     if args.realtime:
         from ..realtime.run_command import run_realtime_command
 
@@ -67,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
     scenario = get_scenario(args.scenario)
     if args.law is not None:
         scenario = scenario.with_law(args.law)
+    if params:
+        scenario = scenario.with_law_params(params)
     duration = scenario.duration if args.duration is None else args.duration
     if not duration > 0:
         raise ParameterError(f"--duration: expected > 0 s, got {duration!r}")
@@ -87,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         done = run_with_controller(scenario, args.controller, out_path=path, seed=args.seed, duration_s=duration,
                                    dbc_file=args.dbc, progress=progress,
-                                   params=controller_params(args.controller, scenario.drive, args.controller_params))
+                                   params=controller_params(args.controller, scenario.drive, args.controller_params),
+                                   extra_metadata={"law_params": params} if params else None)
     finally:
         bar.close()
     wall = time.perf_counter() - start

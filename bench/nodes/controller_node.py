@@ -6,9 +6,9 @@ It consumes ``DriverDemand``, ``WheelSpeed``, ``MotorFeedback`` and ``VehicleSpe
 since the last step (``None`` for a missing or late one: the Kalman filter then runs predict-only) and the
 driver's demand (``TractionDemand`` [%] times the controller's ``max_torque``). It sends the torque request in
 ``TractionCommand`` (Mode Traction when the demand limits, SlipReduction when the slip loop does, SafeHold in
-SensorTimeout) and the estimates in ``AdhesionEstimate``. It never reads ``PlantTruth``; only the ``oracle``
-baseline also consumes ``PlantTruthPeak`` (the true peak creepage as its set point -- the bench-only upper
-bound, which no real controller can have). Fail-safe: every consumed message is
+SensorTimeout) and the estimates in ``AdhesionEstimate``. Only the ``oracle`` baseline also consumes the
+bench-only ``PlantTruth`` and ``PlantTruthPeak`` (its loop acts on the true creepage at the true peak creepage --
+the upper bound, which no real controller can have); every other controller never sees plant truth. Fail-safe: every consumed message is
 supervised (base :class:`~bench.nodes.base.Node`: ``timeout_factor`` x its cycle time, or ``timeout``); while
 any of them is stale the node commands zero torque (Mode SafeHold, ControllerState SensorTimeout), resets the
 PI and runs its estimator predict-only (:meth:`ControllerNode._predict_only`: the force-balance estimate is
@@ -92,7 +92,7 @@ class ControllerNode(Node):
                  name: str = "Controller", controller: str = "peak-seeking",
                  controller_params: Any = None) -> None:
         spec: ControllerSpec = get_controller(controller)
-        consumes = INPUTS + (("PlantTruthPeak",) if spec.reads_truth_peak else ())
+        consumes = INPUTS + (("PlantTruth", "PlantTruthPeak") if spec.reads_truth_peak else ())
         super().__init__(name, codec=codec, cyclic=("TractionCommand", "AdhesionEstimate"),
                          consumes=consumes, timeout_factor=config.timeout_factor)
         if config.timeout is not None:
@@ -134,6 +134,8 @@ class ControllerNode(Node):
             self.demand = float(signals["TractionDemand"]) / 100.0
         elif msg_name == "PlantTruthPeak":  # consumed by the oracle only (spec.reads_truth_peak)
             self.controller.observe_truth_peak(float(signals["PeakCreepage"]))
+        elif msg_name == "PlantTruth":      # consumed by the oracle only (spec.reads_truth_peak)
+            self.controller.observe_truth(float(signals["TrueCreepage"]))
 
     def _fresh(self, now_ns: int) -> bool:
         return all(self.fresh(msg_name, now_ns) for msg_name in INPUTS)

@@ -9,10 +9,11 @@ import pytest
 from bench.baselines import COMPARED, calibrated_params, controller_node
 from bench.cli import main
 from bench.codec import Codec
-from bench.commands.compare import KEYS, comparison, targets
+from bench.commands.compare import HIGH_SPEED, KEYS, ORACLE_TOLERANCE, comparison, oracle_excess, targets
 from bench.lockstep import LockstepBench
 from bench.scenario import get_scenario
-from controller.baselines import list_controllers
+from controller.baselines import get_controller, list_controllers
+from controller.slip_controller import ControllerInputs
 
 TRUTH = {"PlantTruth", "PlantTruthPeak"}
 
@@ -22,7 +23,7 @@ def codec() -> Codec:
     return Codec.from_dbc()
 
 
-def test_only_the_oracle_subscribes_to_plant_truth_peak(codec: Codec) -> None:
+def test_only_the_oracle_subscribes_to_plant_truth(codec: Codec) -> None:
     drive = get_scenario("dry-start-v1").drive
     assert set(COMPARED) == set(list_controllers())
     db = codec.database
@@ -30,14 +31,12 @@ def test_only_the_oracle_subscribes_to_plant_truth_peak(codec: Codec) -> None:
     for name in COMPARED:
         node = controller_node(name, drive, codec=codec)
         consumed = set(node._consumed.values())
-        assert "PlantTruth" not in consumed
-        assert ("PlantTruthPeak" in consumed) == (name == "oracle"), name
+        assert (consumed & TRUTH) == (TRUTH if name == "oracle" else set()), name
         # the lockstep bench filters each node's bus on what it consumes: no truth frame reaches the others
         with LockstepBench([node]) as bench:
             filters = bench._buses[node.name].filters or []
         ids = {f["can_id"] for f in filters}
-        assert (ids & truth_ids) == ({db.get_message_by_name("PlantTruthPeak").frame_id} if name == "oracle"
-                                     else set()), name
+        assert (ids & truth_ids) == (truth_ids if name == "oracle" else set()), name
 
 
 def _peak(codec: Codec, xi: float, counter: int):
@@ -56,6 +55,41 @@ def test_oracle_takes_its_setpoint_from_plant_truth_peak(codec: Codec) -> None:
     assert other.controller.state.setpoint == before
 
 
+def _truth(codec: Codec, xi: float, counter: int):
+    return codec.message("PlantTruth", {"TrueCreepage": xi, "CreepForce": 6e4, "TrueMu": 0.3,
+                                        "ContactTemperature": 20.0}, counter=counter, timestamp=0.01 * (counter + 1))
+
+
+def test_oracle_loop_acts_on_the_true_creepage(codec: Codec) -> None:
+    """Same measurements (filter creepage ~1.2 %), the oracle told a true creepage above / below its set point:
+    it cuts the torque / keeps it at the demand."""
+    drive = get_scenario("dry-start-v1").drive
+    r, v = drive.wheel_radius, 20.0
+    meas = ControllerInputs(demand=40e3, wheel_speed=v * 1.012 / r, motor_torque=3e4, ground_speed=v)
+    torques = {}
+    for told in (None, 0.030, 0.005):
+        oracle = get_controller("oracle").make(calibrated_params("oracle", drive))
+        oracle.observe_truth_peak(0.012)
+        for _ in range(200):                               # engage on the filter's creepage (1.2 %)
+            oracle.step(meas)
+        if told is not None:
+            oracle.observe_truth(told)
+        torques[told] = [oracle.step(meas).torque_request for _ in range(20)][-1]
+    assert torques[0.030] < torques[None] - 1e3            # true creepage beyond the set point: less torque
+    assert torques[0.005] >= torques[None] and torques[0.005] > torques[0.030] + 5e3   # below it: more
+    node = controller_node("oracle", drive, codec=codec)
+    assert node.handle(_truth(codec, 0.0234, 0))
+    assert node.controller.true_creepage == pytest.approx(0.0234, abs=1e-5)
+
+
+def test_oracle_excess_is_the_worst_force_ratio_over_the_oracle() -> None:
+    doc = {"scenarios": {"a": {"oracle": {"force_ratio_to_oracle": 1.0}, "x": {"force_ratio_to_oracle": 0.99}},
+                         "b": {"oracle": {"force_ratio_to_oracle": 1.0}, "x": {"force_ratio_to_oracle": 1.004},
+                               "y": {"force_ratio_to_oracle": None}}}}
+    assert oracle_excess(doc) == pytest.approx(0.004)
+    assert oracle_excess({"scenarios": {"a": {"oracle": {"force_ratio_to_oracle": 1.0}}}}) is None
+
+
 def test_controllers_are_calibrated_for_the_scenario_vehicle() -> None:
     climb = get_scenario("long-climb-v1").drive
     for name in COMPARED:
@@ -70,14 +104,17 @@ def test_comparison_ratios_and_targets() -> None:
                    "constant-creepage": {**m, "mean_tractive_force_N": f_cc},
                    "oracle": {**m, "mean_tractive_force_N": 100.0}}
                for s, f_ps, f_cc in (("dry-start-v1", 98.0, 90.0), ("adhesion-patch-v1", 92.0, 80.0),
-                                     ("high-speed-v1", 99.0, 96.0))}
+                                     (HIGH_SPEED, 99.0, 96.0))}
     doc = comparison(metrics)
     assert doc["scenarios"]["dry-start-v1"]["peak-seeking"]["force_ratio_to_oracle"] == pytest.approx(0.98)
-    assert doc["scenarios"]["high-speed-v1"]["oracle"]["force_ratio_to_oracle"] == 1.0
-    spins = {s: {"peak-seeking": 0.6 if s == "high-speed-v1" else 0.0} for s in metrics}
+    assert doc["scenarios"][HIGH_SPEED]["oracle"]["force_ratio_to_oracle"] == 1.0
+    spins = {s: {"peak-seeking": 0.6 if s == HIGH_SPEED else 0.0} for s in metrics}
     verdicts = [t.passed for t in targets(doc, spins)]
-    # dry 0.98 >= 0.97 PASS; patch 0.92 < 0.93 MISS; high speed 99/96 - 1 = 3 % < 5 % MISS; mu PASS; spin MISS
-    assert verdicts == [True, False, False, True, False]
+    # dry 0.98 >= 0.97 PASS; patch 0.92 < 0.93 MISS; high speed 99/96 - 1 = 3 % < 5 % MISS; mu PASS; spin MISS;
+    # nobody above the oracle PASS
+    assert verdicts == [True, False, False, True, False, True]
+    metrics[HIGH_SPEED]["constant-creepage"]["mean_tractive_force_N"] = 100.0 * (1 + 2 * ORACLE_TOLERANCE)
+    assert targets(comparison(metrics), spins)[-1].passed is False
 
 
 def test_compare_json_has_exactly_the_schema(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -14,7 +14,8 @@ from bench.recording import Recording
 from bench.scenario import describe_scenarios, get_scenario, list_scenarios
 from bench.summary import load_trace
 
-SUITE = ("default-v1", "dry-start-v1", "adhesion-patch-v1", "wet-to-dry-v1", "high-speed-v1", "long-climb-v1")
+SUITE = ("default-v1", "dry-start-v1", "adhesion-patch-v1", "wet-to-dry-v1", "high-speed-v1", "high-speed-v2",
+         "long-climb-v1")
 
 
 def test_suite_is_registered_with_versions_and_descriptions() -> None:
@@ -46,6 +47,10 @@ def test_every_scenario_runs_and_records(name: str, tmp_path: Path) -> None:
         assert trace[msg]["t"].size > 0, msg
     v = trace["VehicleSpeed"]["GroundSpeed"]
     assert v[0] == pytest.approx(scenario.initial_speed, abs=0.05 + 0.05 * scenario.initial_speed)
+    # the pre-heated tread reaches the plant (it relaxes over minutes: 0.2 s leave it within 0.5 K)
+    bulk = trace["PlantTruthPeak"]["WheelBulkTemperature"]
+    assert bulk[0] == pytest.approx(scenario.initial_theta_bulk, abs=0.5)
+    assert meta["scenario"]["initial_theta_bulk_K"] == repr(scenario.initial_theta_bulk)
 
 
 def test_run_list_scenarios(capsys: pytest.CaptureFixture[str]) -> None:
@@ -70,3 +75,29 @@ def test_run_with_a_controller_and_a_params_file(tmp_path: Path, capsys: pytest.
     assert main(["run", "--duration", "0.1", "--controller", "oracle", "--controller-params", str(bad),
                  "--out", str(tmp_path), "--no-plot", "--no-progress"]) == 1
     assert "no_such_parameter" in capsys.readouterr().err
+
+
+def test_high_speed_v2_is_physically_grounded_and_moves_the_peak_down() -> None:
+    """CONTACT's mu(theta) at the rail level (not rescaled), a speed of 45-60 m/s over the run, a hot tread
+    within PHYSICS section 6's bound (bulk rise <= the flash rise at the peak), and the thermal effect: a
+    lower peak creepage and peak force than on the cold dry rail at low speed."""
+    from plant.drive import RailState, wheel_forces
+    from plant.peak import creep_peak
+
+    hs = get_scenario("high-speed-v2")
+    rail_event = next(e for e in hs.events if hasattr(e, "friction"))
+    rail = RailState(rail_event.friction, rail_event.roughness)
+    law = hs.drive.rail_params(rail.friction, rail.roughness)
+    assert 0.30 <= law["mu_ref"] <= 0.33 and -0.19 <= law["dmu"] <= -0.18 and law["dtheta"] == 400.0
+    assert 0.2 <= rail.roughness <= 0.3 and 45.0 <= hs.initial_speed <= 60.0
+    # 20 s at most at the peak force, all of it accelerating the train: the run ends below 60 m/s
+    peak_cold = creep_peak(hs.initial_speed, 0.0, rail, hs.drive)
+    dv = hs.duration * 2 * float(peak_cold.traction_coeff) * hs.drive.wheel_load / hs.drive.mass
+    assert hs.initial_speed + dv <= 60.0
+    hot = creep_peak(hs.initial_speed, hs.initial_theta_bulk, rail, hs.drive)
+    flash = float(wheel_forces(hs.drive, rail, 0.0, float(peak_cold.creepage), hs.initial_speed).temperature_rise)
+    assert 0.0 < hs.initial_theta_bulk <= flash
+    dry = get_scenario("dry-start-v1")
+    low = creep_peak(5.0, 0.0, RailState(0.35, 0.3), dry.drive)
+    assert float(hot.creepage) < 0.8 * float(low.creepage)
+    assert float(hot.traction_coeff) < float(peak_cold.traction_coeff) < float(low.traction_coeff)
