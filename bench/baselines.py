@@ -22,8 +22,6 @@ from .nodes.controller_node import ControllerConfig, ControllerNode
 
 #: the default controller of ``bench run``
 DEFAULT_CONTROLLER = "peak-seeking"
-#: controllers in the order ``bench compare`` reports them
-COMPARED = ("peak-seeking", "constant-creepage", "creep-speed", "oracle")
 
 
 def nominal_model(drive: DriveParams) -> WheelsetModel:
@@ -83,5 +81,5 @@ def run_with_controller(scenario, name: str = DEFAULT_CONTROLLER, *, out_path, p
                         extra_metadata={"controller": controller_metadata(name, params), **(extra_metadata or {})})
 
 
-__all__ = ["COMPARED", "DEFAULT_CONTROLLER", "calibrated_params", "controller_metadata", "controller_node",
+__all__ = ["DEFAULT_CONTROLLER", "calibrated_params", "controller_metadata", "controller_node",
            "controller_params", "list_controllers", "load_controller_params", "nominal_model", "run_with_controller"]

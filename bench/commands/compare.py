@@ -23,6 +23,8 @@ from plant.errors import ParameterError
 #: the JSON keys per controller, in order
 KEYS = ("mean_tractive_force_N", "force_ratio_to_oracle", "utilisation", "mu_rms_error",
         "max_creepage_over_optimum", "recovery_time_s")
+#: controllers in the order ``bench compare`` reports them (tests check it against the controller registry)
+COMPARED = ("peak-seeking", "constant-creepage", "creep-speed", "oracle")
 #: the suite compared by default
 DEFAULT_SCENARIOS = ("dry-start-v1", "adhesion-patch-v1", "wet-to-dry-v1", "high-speed-v2", "long-climb-v1")
 #: the high-speed thermal scenario of the issue's target
@@ -35,8 +37,6 @@ ORACLE_TOLERANCE = 0.005
 
 
 def add_subparser(subparsers: argparse._SubParsersAction) -> None:
-    from ..baselines import COMPARED
-
     p = subparsers.add_parser(
         "compare", help="run every controller on every scenario and compare them to the oracle",
         description="Lockstep runs of controllers x scenarios in parallel processes; prints one table and the "

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from bench.baselines import COMPARED, calibrated_params, controller_node
+from bench.baselines import calibrated_params, controller_node
 from bench.cli import main
 from bench.codec import Codec
-from bench.commands.compare import HIGH_SPEED, KEYS, ORACLE_TOLERANCE, comparison, oracle_excess, targets
+from bench.commands.compare import COMPARED, HIGH_SPEED, KEYS, ORACLE_TOLERANCE, comparison, oracle_excess, targets
 from bench.lockstep import LockstepBench
 from bench.scenario import get_scenario
 from controller.baselines import get_controller, list_controllers
