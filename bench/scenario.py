@@ -1,15 +1,17 @@
 """Scenarios: what the driver demands and what the rail offers over time, a registry of named versions.
 
-A :class:`Scenario` is a versioned name (``default-v1``), a duration, a time-ordered tuple of events
+A :class:`Scenario` is a versioned name (``default-v2``), a duration, a time-ordered tuple of events
 (:class:`DemandEvent`, :class:`RailEvent`) that the driver/scenario node turns into ``DriverDemand`` and
 ``RailCondition`` frames, and the plant parameters (:class:`plant.drive.DriveParams`). Scenarios are found by
 name (:func:`get_scenario`, :func:`list_scenarios`); a suite (``dry-start-v1``, ``adhesion-patch-v1``, ...)
 registers more with :func:`register_scenario`.
 
-``default-v1`` (60 s): standstill start at full demand on a dry rail (μ = 0.35); from 20 s to 32 s a
-low-adhesion patch (leaves, μ = 0.10); dry again from 32 s to the end. 20 s of dry acceleration shows the
-controller holding the set point while the speed rises, the patch shows the creep peak collapse and the
-recovery, the remaining 28 s the return to high adhesion at speed (thermal μ falls as speed rises).
+``default-v2`` (60 s, the main job of ``bench run``): a 480 t train (120 t per driven axle) starts from
+standstill at full demand on a dry rail (μ = 0.35); from 20 s to 32 s a low-adhesion patch (leaves, μ = 0.10);
+dry again from 32 s to the end (about 28 m/s, 100 km/h, at 60 s). 20 s of dry acceleration shows the controller
+holding the set point while the speed rises, the patch shows the creep peak collapse and the recovery, the
+remaining 28 s the return to high adhesion. ``default-v1`` is the same with the drive's default 30 t per axle
+(a light engine that reaches 100 m/s in the minute); it stays registered for old recordings.
 
 The suite (all at full demand, she-thermal law, seeds chosen by the caller):
 
@@ -213,13 +215,27 @@ def describe_scenarios() -> str:
     return "\n".join(lines)
 
 
-DEFAULT_SCENARIO = register_scenario(Scenario(
+register_scenario(Scenario(
     name="default-v1",
     duration=60.0,
     events=(DemandEvent(0.0, 1.0), RailEvent(0.0, 0.35, condition="Dry"),
             RailEvent(20.0, 0.10, condition="Leaves"), RailEvent(32.0, 0.35, condition="Dry")),
-    description="standstill start at full demand on dry rail (mu 0.35), low-adhesion patch (leaves, "
+    description="light engine (30 t per axle): standstill start at full demand on dry rail (mu 0.35), low-adhesion patch (leaves, "
                 "mu 0.10) from 20 s to 32 s, dry again to the end",
+))
+
+#: the main job's train: a four-axle locomotive hauling a loaded train, 120 t per driven axle (480 t in all), so
+#: that a minute at full adhesion ends near 100 km/h rather than at the 370 km/h a light engine would reach
+DEFAULT_TRAIN = DriveParams(mass=120e3)
+
+DEFAULT_SCENARIO = register_scenario(Scenario(
+    name="default-v2",
+    duration=60.0,
+    events=(DemandEvent(0.0, 1.0), RailEvent(0.0, 0.35, condition="Dry"),
+            RailEvent(20.0, 0.10, condition="Leaves"), RailEvent(32.0, 0.35, condition="Dry")),
+    drive=DEFAULT_TRAIN,
+    description="480 t train: standstill start at full demand on dry rail (mu 0.35), low-adhesion patch "
+                "(leaves, mu 0.10) from 20 s to 32 s, dry again to the end",
 ))
 
 

@@ -42,12 +42,12 @@ def _machine() -> str:
 def _warm_up(out: Path, codec: Codec) -> None:
     """A 10 ms run first: the nodes' lazy imports (controller -> filterpy -> scipy, seconds) stay out of the
     timing."""
-    run_scenario(get_scenario("default-v1"), out_path=out, seed=0, duration_s=0.01, codec=codec)
+    run_scenario(get_scenario("default-v2"), out_path=out, seed=0, duration_s=0.01, codec=codec)
 
 
 def _run(duration: float, out: Path, codec: Codec):
     start = time.perf_counter()
-    done = run_scenario(get_scenario("default-v1"), out_path=out, seed=0, duration_s=duration, codec=codec)
+    done = run_scenario(get_scenario("default-v2"), out_path=out, seed=0, duration_s=duration, codec=codec)
     return done, time.perf_counter() - start
 
 
@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
         done, wall = _run(args.duration, Path(tmp) / "timing.mcap", codec)
         frames = done.result.total_frames
         size = (Path(tmp) / "timing.mcap").stat().st_size
-        print(f"default-v1, {args.duration:g} s simulated in {wall:.2f} s wall: "
+        print(f"default-v2, {args.duration:g} s simulated in {wall:.2f} s wall: "
               f"real-time factor {args.duration / wall:.2f}x (target >= 20x)")
         print(f"frames: {frames} ({frames / args.duration:.0f} per simulated s, {frames / wall:.0f} per wall s "
               f"through bus model + virtual buses + codec + recorder); bus load {100 * done.result.bus_load:.1f} %; "

@@ -12,8 +12,8 @@ from bench.recording import Recording
 def test_bench_run_writes_mcap_png_and_prints_summary(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert main(["run", "--duration", "3", "--out", str(tmp_path), "--seed", "3", "--no-progress"]) == 0
     out = capsys.readouterr().out
-    mcaps = list(tmp_path.glob("*-default-v1.mcap"))
-    pngs = list(tmp_path.glob("*-default-v1.png"))
+    mcaps = list(tmp_path.glob("*-default-v2.mcap"))
+    pngs = list(tmp_path.glob("*-default-v2.png"))
     assert len(mcaps) == 1 and len(pngs) == 1
     assert pngs[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert Recording(mcaps[0]).topics()["/can/raw"] > 0
@@ -32,6 +32,6 @@ def test_realtime_bus_options_are_checked_in_one_line(tmp_path: Path, capsys: py
 
 def test_unknown_scenario_and_law_are_one_line_errors(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert main(["run", "--scenario", "nope-v1", "--out", str(tmp_path)]) == 1
-    assert "default-v1" in capsys.readouterr().err
+    assert "default-v2" in capsys.readouterr().err
     assert main(["run", "--law", "no-such-law", "--duration", "0.1", "--out", str(tmp_path)]) == 1
     assert "error:" in capsys.readouterr().err

@@ -14,7 +14,7 @@ from bench.recording import Recording
 from bench.scenario import describe_scenarios, get_scenario, list_scenarios
 from bench.summary import load_trace
 
-SUITE = ("default-v1", "dry-start-v1", "adhesion-patch-v1", "wet-to-dry-v1", "high-speed-v1", "high-speed-v2",
+SUITE = ("default-v1", "default-v2", "dry-start-v1", "adhesion-patch-v1", "wet-to-dry-v1", "high-speed-v1", "high-speed-v2",
          "long-climb-v1")
 
 
