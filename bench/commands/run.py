@@ -96,6 +96,9 @@ def run(args: argparse.Namespace) -> int:
     duration = scenario.duration if args.duration is None else args.duration
     if not duration > 0:
         raise ParameterError(f"--duration: expected > 0 s, got {duration!r}")
+    from ..dbc import load_dbc
+
+    db = load_dbc(args.dbc)  # a bad DBC is refused before anything runs or is written
     date = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")  # wall clock in the file NAME only
     out = Path(args.out)
     path = out / f"{date}-{scenario.name}.mcap"
@@ -115,15 +118,15 @@ def run(args: argparse.Namespace) -> int:
                                    dbc_file=args.dbc, progress=progress,
                                    params=controller_params(args.controller, scenario.drive, args.controller_params),
                                    extra_metadata={"law_params": params} if params else None)
+    except Exception:
+        path.unlink(missing_ok=True)  # nothing half-written stays behind
+        raise
     finally:
         bar.close()
     wall = time.perf_counter() - start
     trace = load_trace(path)
     result = done.result
     db_names = {}
-    from ..dbc import load_dbc
-
-    db = load_dbc(args.dbc)
     for ident, n in result.frames.items():
         db_names[db.get_message_by_frame_id(ident).name] = n
     summary = summarize(trace, scenario=scenario.name, seed=args.seed, law=done.law, duration_s=duration,

@@ -153,7 +153,7 @@ class Recording:
         if not complete:
             if not allow_incomplete:
                 raise RecordingError(f"{self.path}: not a finished MCAP file ({problem}); it is truncated or "
-                                     f"its writer never finished: pass allow_incomplete=True to recover it")
+                                     f"its writer never finished: recover it with `bench log recover` (or read it with allow_incomplete=True)")
             found = scan(self.path)
             # log-time order; the sort is stable, so equal times keep file (bus) order
             self._recovered = Scan(found.header, found.channels, found.schemas,

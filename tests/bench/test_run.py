@@ -35,3 +35,14 @@ def test_unknown_scenario_and_law_are_one_line_errors(tmp_path: Path, capsys: py
     assert "default-v2" in capsys.readouterr().err
     assert main(["run", "--law", "no-such-law", "--duration", "0.1", "--out", str(tmp_path)]) == 1
     assert "error:" in capsys.readouterr().err
+
+
+def test_a_dbc_lacking_a_signal_is_refused_before_anything_is_written(tmp_path: Path,
+                                                                      capsys: pytest.CaptureFixture) -> None:
+    bad = Path(__file__).parents[1] / "data" / "dbc_missing_signal.dbc"
+    out = tmp_path / "out"
+    assert main(["run", "--dbc", str(bad), "--duration", "1", "--out", str(out), "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "dbc_missing_signal.dbc" in err and "'Mode'" in err
+    assert err.count("\n") == 1
+    assert not out.exists() or not any(out.iterdir())
