@@ -296,8 +296,8 @@ def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None 
     config = ControllerConfig(pi=CreepPIParams(wheel_radius=d.wheel_radius, max_torque=d.max_torque),
                               inertia=d.inertia, normal_load=2.0 * d.wheel_load)
     nodes = [DriverNode(scenario, codec=codec), controller or ControllerNode(config, codec=codec),
-             PlantNode(d, codec=codec, seed=seed, state=scenario.initial_state()),
-             RecorderNode(recorder, codec=codec)]
+             PlantNode(d, codec=codec, seed=seed, state=scenario.initial_state())]
+    nodes.append(RecorderNode(recorder, codec=codec, watched=tuple(nodes)))  # + their timeouts and bad frames
     try:
         with LockstepBench(nodes) as bench:
             result = bench.run(duration, progress=progress)

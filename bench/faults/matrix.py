@@ -264,7 +264,8 @@ def run_fault_case(case: FaultCase, *, duration_s: float | None = None, seed: in
                     "fault_case": case.name},
             "faults": {"description": case.description, "faults": repr(faults), "babbler": repr(case.babbler)},
             "versions": package_versions()})
-        nodes.append(_SupervisionRecorder(recorder, codec=codec, watched=list(taps.values())))
+        from ..nodes.recorder_node import RecorderNode
+        nodes.append(RecorderNode(recorder, codec=codec, watched=list(taps.values())))
     try:
         with LockstepBench(nodes, on_delivery=probe.on_delivery) as bench:
             result = bench.run(duration)
@@ -313,28 +314,6 @@ def _outcome(case, probe: SafetyProbe, result, duration: float, faults, scale: f
         timeouts={n: dict(s.timeouts) for n, s in result.nodes.items() if s.timeouts},
         bad_frames={n: dict(s.bad) for n, s in result.nodes.items() if s.bad},
         faulted_frames=sum(sum(t.filter.counts.values()) for t in taps.values()), cycle_s=cycle / NS_PER_S)
-
-
-class _SupervisionRecorder:
-    """A recorder node that writes the watched nodes' timeout and bad-frame counts before finishing."""
-
-    receives_all = True
-
-    def _observe(self, frame: can.Message) -> None:  # looked up on the type by the runner
-        self._node._observe(frame)
-
-    def __init__(self, recorder, *, codec: Codec, watched) -> None:
-        from ..nodes.recorder_node import RecorderNode
-        self._node = RecorderNode(recorder, codec=codec)
-        self._watched = watched
-
-    def __getattr__(self, name: str):
-        return getattr(self._node, name)
-
-    def finish(self) -> None:
-        self._node.recorder.add_metadata("supervision", {
-            n.name: {"timeouts": dict(n.stats.timeouts), "bad": dict(n.stats.bad)} for n in self._watched})
-        self._node.finish()
 
 
 @dataclass(frozen=True)

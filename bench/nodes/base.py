@@ -54,6 +54,12 @@ class NodeStats:
         return sum(self.bad.values())
 
 
+def supervision_metadata(nodes) -> dict[str, dict[str, dict[str, int]]]:
+    """The metadata record ``supervision`` of a recording: per node, timeouts per consumed message and bad
+    frames (discarded) per reason."""
+    return {n.name: {"timeouts": dict(n.stats.timeouts), "bad": dict(n.stats.bad)} for n in nodes}
+
+
 class Node:
     """Base of every bench node.
 

@@ -2,26 +2,30 @@
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Sequence
 
 import can
 
 from ..codec import Codec
 from ..recording import McapRecorder
-from .base import Node
+from .base import Node, supervision_metadata
 
 
 class RecorderNode(Node):
     """Listens to every identifier and writes each frame, good or bad, to ``recorder`` (lossless raw channel).
 
     It consumes nothing itself (no decoding here: the recorder decodes for its channels), so
-    :attr:`recorded` counts frames per arbitration ID. :meth:`finish` finishes the MCAP file.
+    :attr:`recorded` counts frames per arbitration ID. :meth:`finish` writes the ``watched`` nodes' timeout
+    and bad-frame counts as the metadata record ``supervision`` and finishes the MCAP file.
     """
 
     receives_all = True
 
-    def __init__(self, recorder: McapRecorder, *, codec: Codec, name: str = "Recorder") -> None:
+    def __init__(self, recorder: McapRecorder, *, codec: Codec, name: str = "Recorder",
+                 watched: Sequence[Node] = ()) -> None:
         super().__init__(name, codec=codec)
         self.recorder = recorder
+        self.watched = tuple(watched)
         self.recorded: Counter[int] = Counter()
 
     def _observe(self, frame: can.Message) -> None:
@@ -29,4 +33,6 @@ class RecorderNode(Node):
         self.recorded[frame.arbitration_id] += 1
 
     def finish(self) -> None:
+        if self.watched:
+            self.recorder.add_metadata("supervision", supervision_metadata(self.watched))
         self.recorder.finish()

@@ -1,6 +1,8 @@
 """The lockstep bench end to end: every frame sent is recorded, the recording is byte-identical per seed."""
 from __future__ import annotations
 
+import json
+
 from collections import Counter
 from pathlib import Path
 
@@ -52,6 +54,9 @@ def test_recording_carries_what_produced_it(run_a) -> None:
     assert meta["run"]["seed"] == "7"
     assert meta["creep_law"]["name"] == run_a.law
     assert "python-can" in meta["versions"]
+    supervision = json.loads(meta["supervision"]["Plant"])  # nodes' timeouts and discarded frames
+    assert set(supervision) == {"timeouts", "bad"} and sum(supervision["bad"].values()) == 0
+    assert {"Controller", "Driver"} <= set(meta["supervision"])
 
 
 def test_same_scenario_and_seed_give_byte_identical_recordings(run_a, tmp_path: Path, codec: Codec) -> None:
