@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import json
 import os
+from dataclasses import replace
 from typing import Any
 
 from controller.baselines import get_controller, list_controllers, params_json
-from controller.params import WheelsetModel
+from controller.params import EstimatorParams, WheelsetModel
 from plant.drive import DriveParams
 from plant.errors import ParameterError
 
@@ -25,14 +26,30 @@ DEFAULT_CONTROLLER = "peak-seeking"
 
 
 def nominal_model(drive: DriveParams) -> WheelsetModel:
-    """The controller's nominal wheelset model of ``drive`` (axle load = both wheels)."""
+    """The controller's nominal wheelset model of ``drive`` (axle load = both wheels; the running resistance,
+    which the estimator's vehicle model subtracts, from the drive's Davis coefficients)."""
     return WheelsetModel(wheel_radius=drive.wheel_radius, inertia=drive.inertia, axle_load=2.0 * drive.wheel_load,
-                         vehicle_mass=drive.mass, torque_lag=drive.torque_lag, v_reg=drive.v_reg)
+                         vehicle_mass=drive.mass, torque_lag=drive.torque_lag, v_reg=drive.v_reg,
+                         davis_a=drive.davis_a, davis_b=drive.davis_b, davis_c=drive.davis_c)
+
+
+#: the estimator's vehicle noise for a train of :data:`NOISE_MASS` per driven axle: white acceleration noise
+#: [m^2/s^3] and the random-walk density of the acceleration-bias state (grade, resistance error) [m^2/s^5]
+ACCEL_NOISE, ACCEL_BIAS_NOISE, NOISE_MASS = 1e-6, 1e-5, 120e3
+
+
+def calibrated_estimator(est: EstimatorParams, drive: DriveParams) -> EstimatorParams:
+    """``est`` with the vehicle noise of ``drive``: the acceleration-bias state on (a grade or a resistance
+    error no longer biases the creepage), and the white acceleration noise of a force noise per axle, so
+    scaled as 1/mass^2 (a heavy train's speed is smooth: the radar's noise is averaged for seconds)."""
+    return replace(est, accel_noise=ACCEL_NOISE * (NOISE_MASS / drive.mass) ** 2, accel_bias_noise=ACCEL_BIAS_NOISE)
 
 
 def calibrated_params(name: str, drive: DriveParams) -> Any:
-    """Default parameters of controller ``name`` with the nominal model and torque limit of ``drive``."""
-    return get_controller(name).default_params(model=nominal_model(drive), max_torque=drive.max_torque)
+    """Default parameters of controller ``name`` with the nominal model, vehicle noise and torque limit of
+    ``drive``."""
+    p = get_controller(name).default_params(model=nominal_model(drive), max_torque=drive.max_torque)
+    return replace(p, estimator=calibrated_estimator(p.estimator, drive))
 
 
 def load_controller_params(name: str, path: str | os.PathLike[str]) -> Any:

@@ -7,8 +7,14 @@ wheel angular speed [rad/s], vehicle speed [m/s], traction coefficient in use mu
 [1/s]. The measured axle torque T (motor torque feedback, already lagged by the motor) is the *input*::
 
     J domega/dt = T - mu N R          (wheel dynamics, the brief's equation)
-    M dv/dt     = mu N                (vehicle; resistance and grade are left to the process noise)
+    M dv/dt     = mu N - R_run(v)     (vehicle: the nominal running resistance of the model, a known input
+                                       at the speed estimate; grade and resistance errors: process noise)
     d mu_dot/dt = w,  E[w w] = mu_jerk (adhesion changes as an integrated random walk)
+
+With ``EstimatorParams.accel_bias_noise`` > 0 a fifth state b [m/s^2], a random walk, is the vehicle's
+unmodelled deceleration (grade, resistance and mass errors): M dv/dt = mu N - R_run(v) - M b. The white
+``accel_noise`` can then be small (a heavy train's speed is smooth), so the radar is averaged for seconds,
+without the creepage bias a grade would otherwise give (the model's v running ahead of the train).
 
 Treating mu as a state (instead of mu(xi) through a creep law) keeps the model linear, so a plain
 ``KalmanFilter`` is exact, needs no creep-law knowledge (the law in the plant is unknown and temperature
@@ -41,15 +47,14 @@ from scipy.linalg import expm
 
 from .params import EstimatorParams, WheelsetModel
 
-OMEGA, SPEED, MU, MU_DOT = range(4)
-_H_OMEGA = np.array([[1.0, 0.0, 0.0, 0.0]])
+OMEGA, SPEED, MU, MU_DOT, ACCEL_BIAS = range(5)
 
 
 @dataclass(frozen=True)
 class FilterMatrices:
     """Discrete model of the adhesion filter: x_{k+1} = F x_k + B T_k + w_k, w ~ N(0, Q).
 
-    F : (4, 4), B : (4,) [per N m], Q : (4, 4), dt [s].
+    F : (n, n), B : (n,) [per N m], Q : (n, n), dt [s]; n = :func:`state_size` (4 or 5).
     """
 
     F: np.ndarray
@@ -72,37 +77,47 @@ class EstimatorInputs:
     speed: float | None = None
 
 
+def state_size(est: EstimatorParams) -> int:
+    """Length of the state: 4, or 5 with the acceleration-bias state (``est.accel_bias_noise`` > 0)."""
+    return 5 if est.accel_bias_noise > 0.0 else 4
+
+
 def filter_matrices(model: WheelsetModel, est: EstimatorParams) -> FilterMatrices:
     """Discretise the continuous adhesion model (ZOH on the torque, Van Loan for the process noise)."""
     j, r, n, m = model.inertia, model.wheel_radius, model.axle_load, model.vehicle_mass
-    a = np.zeros((4, 4))
+    k = state_size(est)
+    a = np.zeros((k, k))
     a[OMEGA, MU] = -n * r / j
     a[SPEED, MU] = n / m
     a[MU, MU_DOT] = 1.0
-    b = np.zeros(4)
+    b = np.zeros(k)
     b[OMEGA] = 1.0 / j
-    qc = np.diag([(est.sigma_torque / j) ** 2 * est.dt, est.accel_noise, 0.0, est.mu_jerk])
+    qc = np.diag([(est.sigma_torque / j) ** 2 * est.dt, est.accel_noise, 0.0, est.mu_jerk, est.accel_bias_noise][:k])
+    if k == 5:
+        a[SPEED, ACCEL_BIAS] = -1.0
     dt = est.dt
-    van_loan = np.zeros((8, 8))
-    van_loan[:4, :4] = -a
-    van_loan[:4, 4:] = qc
-    van_loan[4:, 4:] = a.T
+    van_loan = np.zeros((2 * k, 2 * k))
+    van_loan[:k, :k] = -a
+    van_loan[:k, k:] = qc
+    van_loan[k:, k:] = a.T
     em = expm(van_loan * dt)
-    f = em[4:, 4:].T
-    q = f @ em[:4, 4:]
+    f = em[k:, k:].T
+    q = f @ em[:k, k:]
     q = 0.5 * (q + q.T)
-    aug = np.zeros((5, 5))
-    aug[:4, :4] = a
-    aug[:4, 4] = b
-    bd = expm(aug * dt)[:4, 4]
+    aug = np.zeros((k + 1, k + 1))
+    aug[:k, :k] = a
+    aug[:k, k] = b
+    bd = expm(aug * dt)[:k, k]
     return FilterMatrices(F=f, B=bd, Q=q, dt=dt)
 
 
 def initial_state(model: WheelsetModel, est: EstimatorParams, *, omega: float, speed: float
                   ) -> tuple[np.ndarray, np.ndarray]:
-    """Prior (x (4,), P (4, 4)) from the first wheel speed and ground speed, mu = ``est.initial_mu``."""
-    x = np.array([omega, speed, est.initial_mu, 0.0])
-    p = np.diag([est.sigma_omega ** 2, radar_variance(speed, est), 0.3 ** 2, 1.0])
+    """Prior (x (n,), P (n, n)) from the first wheel speed and ground speed, mu = ``est.initial_mu``
+    (the acceleration bias, when modelled: 0 +- ``est.accel_bias_std``)."""
+    k = state_size(est)
+    x = np.array([omega, speed, est.initial_mu, 0.0, 0.0][:k])
+    p = np.diag([est.sigma_omega ** 2, radar_variance(speed, est), 0.3 ** 2, 1.0, est.accel_bias_std ** 2][:k])
     return x, p
 
 
@@ -118,12 +133,15 @@ def reseed(x: np.ndarray, p: np.ndarray, model: WheelsetModel, est: EstimatorPar
 
     Parameters
     ----------
-    x : (4,) state, p : (4, 4) covariance before the fault's end
+    x : (n,) state, p : (n, n) covariance before the fault's end (the acceleration bias, a slow grade and
+        resistance error, keeps its mean and variance)
     torque : axle torque feedback now [N m]
     """
     mu = float(np.clip(torque / model.adhesion_torque_per_mu, 0.0, 1.0))
-    x = np.array([float(x[OMEGA]), float(x[SPEED]), mu, 0.0])
-    return x, np.diag([est.reseed_std_omega ** 2, est.reseed_std_speed ** 2, 0.3 ** 2, 1.0])
+    k = state_size(est)
+    bias, bias_var = (float(x[ACCEL_BIAS]), float(p[ACCEL_BIAS, ACCEL_BIAS])) if k == 5 else (0.0, 0.0)
+    x = np.array([float(x[OMEGA]), float(x[SPEED]), mu, 0.0, bias][:k])     # the bias (grade) carries over
+    return x, np.diag([est.reseed_std_omega ** 2, est.reseed_std_speed ** 2, 0.3 ** 2, 1.0, bias_var][:k])
 
 
 def radar_variance(speed: float, est: EstimatorParams) -> float:
@@ -131,31 +149,50 @@ def radar_variance(speed: float, est: EstimatorParams) -> float:
     return (est.sigma_v + est.sigma_v_rel * abs(speed)) ** 2
 
 
-def predict(x: np.ndarray, p: np.ndarray, torque: float, mats: FilterMatrices
-            ) -> tuple[np.ndarray, np.ndarray]:
-    """Pure predict over one step with the torque ``torque`` [N m] held: returns the prior (x, P)."""
-    return kf_predict(x, p, F=mats.F, Q=mats.Q, u=float(torque), B=mats.B)
+def predict(x: np.ndarray, p: np.ndarray, torque: float, mats: FilterMatrices, *,
+            model: WheelsetModel | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Pure predict over one step with the torque ``torque`` [N m] held: returns the prior (x, P).
+
+    With ``model``, the nominal running resistance at the speed estimate (:meth:`WheelsetModel.resistance_accel`)
+    is a known deceleration held over the step (nothing else depends on v, so it moves v by -a dt only).
+    """
+    decel = model.resistance_accel(float(x[SPEED])) if model is not None else 0.0
+    x, p = kf_predict(x, p, F=mats.F, Q=mats.Q, u=float(torque), B=mats.B)
+    if decel:
+        x = x.copy()
+        x[SPEED] -= decel * mats.dt
+    return x, p
 
 
 def update(x: np.ndarray, p: np.ndarray, inputs: EstimatorInputs, model: WheelsetModel, est: EstimatorParams
            ) -> tuple[np.ndarray, np.ndarray]:
     """Pure measurement update with whichever of wheel speed / ground speed arrived (none: unchanged)."""
     if inputs.omega is not None:
-        x, p = kf_update(x, p, np.array([inputs.omega]), est.sigma_omega ** 2, _H_OMEGA)
+        x, p = kf_update(x, p, np.array([inputs.omega]), est.sigma_omega ** 2, omega_row(est))
     if inputs.speed is not None:
         x, p = kf_update(x, p, np.array([inputs.speed]), radar_variance(inputs.speed, est), speed_row(model, est))
     return x, p
 
 
+def omega_row(est: EstimatorParams) -> np.ndarray:
+    """Measurement row (1, n) of the wheel speed."""
+    h = np.zeros((1, state_size(est)))
+    h[0, OMEGA] = 1.0
+    return h
+
+
 def speed_row(model: WheelsetModel, est: EstimatorParams) -> np.ndarray:
-    """Measurement row (1, 4) of the ground speed: v(t - lag) ~ v - lag (N/M) mu, the radar's extra latency."""
-    return np.array([[0.0, 1.0, -est.radar_lag * model.axle_load / model.vehicle_mass, 0.0]])
+    """Measurement row (1, n) of the ground speed: v(t - lag) ~ v - lag (N/M) mu, the radar's extra latency."""
+    h = np.zeros((1, state_size(est)))
+    h[0, SPEED], h[0, MU] = 1.0, -est.radar_lag * model.axle_load / model.vehicle_mass
+    return h
 
 
 def step(x: np.ndarray, p: np.ndarray, inputs: EstimatorInputs, mats: FilterMatrices, model: WheelsetModel,
          est: EstimatorParams) -> tuple[np.ndarray, np.ndarray]:
-    """One filter step: predict with the torque, then update with the measurements that arrived."""
-    x, p = predict(x, p, inputs.torque, mats)
+    """One filter step: predict with the torque (and the model's running resistance), then update with the
+    measurements that arrived."""
+    x, p = predict(x, p, inputs.torque, mats, model=model)
     return update(x, p, inputs, model, est)
 
 
@@ -165,11 +202,12 @@ def creepage(x: np.ndarray, p: np.ndarray, model: WheelsetModel) -> tuple[float,
     r = model.wheel_radius
     if abs(v) > model.v_reg:
         xi = (omega * r - v) / abs(v)
-        grad = np.array([r / abs(v), -omega * r / (v * abs(v)), 0.0, 0.0])
+        g = (r / abs(v), -omega * r / (v * abs(v)))
     else:
         xi = (omega * r - v) / model.v_reg
-        grad = np.array([r / model.v_reg, -1.0 / model.v_reg, 0.0, 0.0])
-    return xi, float(grad @ p @ grad)
+        g = (r / model.v_reg, -1.0 / model.v_reg)
+    var = g[0] * g[0] * p[OMEGA, OMEGA] + 2.0 * g[0] * g[1] * p[OMEGA, SPEED] + g[1] * g[1] * p[SPEED, SPEED]
+    return xi, float(var)
 
 
 class AdhesionEstimator:
@@ -184,28 +222,31 @@ class AdhesionEstimator:
     def __init__(self, model: WheelsetModel, est: EstimatorParams, *, omega: float, speed: float) -> None:
         self.model, self.est = model, est
         mats = filter_matrices(model, est)
-        kf = KalmanFilter(dim_x=4, dim_z=1, dim_u=1)
-        kf.F, kf.Q, kf.B = mats.F, mats.Q, mats.B.reshape(4, 1)
+        k = state_size(est)
+        kf = KalmanFilter(dim_x=k, dim_z=1, dim_u=1)
+        kf.F, kf.Q, kf.B = mats.F, mats.Q, mats.B.reshape(k, 1)
         x, p = initial_state(model, est, omega=omega, speed=speed)
-        kf.x, kf.P = x.reshape(4, 1), p
+        kf.x, kf.P = x.reshape(k, 1), p
         self._kf = kf
 
     @property
     def x(self) -> np.ndarray:
-        """State estimate, shape (4,)."""
-        return self._kf.x.reshape(4).copy()
+        """State estimate, shape (n,) (:func:`state_size`)."""
+        return self._kf.x.reshape(-1).copy()
 
     @property
     def P(self) -> np.ndarray:  # noqa: N802 (the Kalman habit)
-        """State covariance, shape (4, 4)."""
+        """State covariance, shape (n, n)."""
         return self._kf.P.copy()
 
     def step(self, inputs: EstimatorInputs) -> None:
         """Predict with the torque, update with the measurements that arrived."""
         kf = self._kf
+        decel = self.model.resistance_accel(float(kf.x[SPEED, 0]))
         kf.predict(u=np.array([[inputs.torque]]))
+        kf.x[SPEED, 0] -= decel * self.est.dt
         if inputs.omega is not None:
-            kf.update(np.array([[inputs.omega]]), R=self.est.sigma_omega ** 2, H=_H_OMEGA)
+            kf.update(np.array([[inputs.omega]]), R=self.est.sigma_omega ** 2, H=omega_row(self.est))
         if inputs.speed is not None:
             kf.update(np.array([[inputs.speed]]), R=radar_variance(inputs.speed, self.est),
                       H=speed_row(self.model, self.est))

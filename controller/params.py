@@ -15,6 +15,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
+
 from plant.errors import ParameterError, check_positive, check_range
 
 
@@ -35,6 +37,9 @@ class WheelsetModel:
     vehicle_mass : mass carried per driven axle [kg] (sets dv/dt = mu N / M)
     torque_lag : first-order lag of the motor torque [s]
     v_reg : creepage regularisation speed, xi = (omega R - v) / max(|v|, v_reg) [m/s]
+    davis_a, davis_b, davis_c : nominal running resistance per driven axle, A + B|v| + C v^2 [N], [N s/m],
+        [N s^2/m^2] (default 0: not modelled); the estimator's vehicle model subtracts it, so a heavy train's
+        smooth speed can be averaged long (small ``accel_noise``) without a creepage bias
     """
 
     wheel_radius: float = 0.5
@@ -43,16 +48,26 @@ class WheelsetModel:
     vehicle_mass: float = 30e3
     torque_lag: float = 0.010
     v_reg: float = 0.5
+    davis_a: float = 0.0
+    davis_b: float = 0.0
+    davis_c: float = 0.0
 
     def __post_init__(self) -> None:
         _check(self, {"wheel_radius": (0.2, 1.5, "m"), "inertia": (1.0, 1e5, "kg m^2"),
                       "axle_load": (1e3, 1e6, "N"), "vehicle_mass": (100.0, 1e7, "kg"),
-                      "torque_lag": (0.0, 1.0, "s"), "v_reg": (1e-3, 10.0, "m/s")})
+                      "torque_lag": (0.0, 1.0, "s"), "v_reg": (1e-3, 10.0, "m/s"), "davis_a": (0.0, 1e6, "N"),
+                      "davis_b": (0.0, 1e6, "N s/m"), "davis_c": (0.0, 1e6, "N s^2/m^2")})
 
     @property
     def adhesion_torque_per_mu(self) -> float:
         """N R: axle torque [N m] transmitted per unit traction coefficient."""
         return self.axle_load * self.wheel_radius
+
+    def resistance_accel(self, speed: float) -> float:
+        """Deceleration [m/s^2] by the nominal running resistance at ``speed`` [m/s]: (A + B|v| + C v^2)/M,
+        signed as the speed (0 at standstill)."""
+        v = abs(speed)
+        return float(np.sign(speed)) * (self.davis_a + (self.davis_b + self.davis_c * v) * v) / self.vehicle_mass
 
     def creep_pole(self, speed: float, slope: float) -> float:
         """a = N R^2 s / (J max(v, v_reg)) [1/s]: pole of the linearised creepage dynamics.
@@ -76,6 +91,9 @@ class EstimatorParams:
     sigma_v_rel : ground speed measurement std, part proportional to the speed [-]
     sigma_torque : torque feedback std, enters as process noise on omega [N m]
     accel_noise : vehicle acceleration noise spectral density (resistance, grade, mass error) [m^2/s^3]
+    accel_bias_noise : random-walk density of the acceleration-bias state [m^2/s^5]; 0 (default): no such
+        state (a 4-state filter), > 0: a fifth state b, the unmodelled deceleration (grade, resistance error)
+    accel_bias_std : prior standard deviation of the acceleration bias [m/s^2] (0.3: a 30 permille grade)
     mu_jerk : spectral density of d^2mu/dt^2 (how fast adhesion may change) [1/s^3]
     slope_q_intercept, slope_q_slope : random-walk densities of the slope filter's mu_c [1/s] and s [1/s]
     slope_r : measurement variance added to the mu estimate's variance in the slope filter [-]
@@ -97,6 +115,8 @@ class EstimatorParams:
     sigma_v_rel: float = 0.01
     sigma_torque: float = 100.0
     accel_noise: float = 1e-3
+    accel_bias_noise: float = 0.0
+    accel_bias_std: float = 0.3
     mu_jerk: float = 20.0
     slope_q_intercept: float = 1e-3
     slope_q_slope: float = 2e3
@@ -114,6 +134,7 @@ class EstimatorParams:
         _check(self, {"dt": (1e-4, 0.1, "s"), "sigma_omega": (1e-6, 100.0, "rad/s"),
                       "sigma_v": (1e-6, 10.0, "m/s"), "sigma_v_rel": (0.0, 0.5, ""),
                       "sigma_torque": (0.0, 1e6, "N m"), "accel_noise": (1e-9, 1e3, ""),
+                      "accel_bias_noise": (0.0, 1e3, "m^2/s^5"), "accel_bias_std": (1e-6, 10.0, "m/s^2"),
                       "mu_jerk": (1e-9, 1e6, ""), "slope_q_intercept": (0.0, 1e3, ""),
                       "slope_q_slope": (0.0, 1e9, ""), "slope_r": (1e-12, 1.0, ""),
                       "slope_tau": (1e-3, 100.0, "s"), "slope_prior_weight": (1e-12, 1.0, ""),
@@ -133,14 +154,20 @@ class PIGains:
     kp : normalised proportional gain [1/s]
     ki : normalised integral gain [1/s^2]
     omega_b : slope-scheduling corner [1/s]
+    ramp : least rise rate of the integrator [N m/s] while the creepage plus one standard deviation is below the
+        dithered setpoint's low level: at low speed the slope is unknown, the gains are scheduled on slope 0
+        while the wheel's creep pole N R^2 s/(J v) is thousands per second, and the integral alone would take
+        tens of seconds to raise the torque by the 15 kN m between 0.5 % and the peak (a heavy train's crawl)
     """
 
     kp: float = 22.0
     ki: float = 60.0
     omega_b: float = 44.0
+    ramp: float = 20e3
 
     def __post_init__(self) -> None:
-        _check(self, {"kp": (0.0, 1e5, "1/s"), "ki": (0.0, 1e7, "1/s^2"), "omega_b": (1e-3, 1e6, "1/s")})
+        _check(self, {"kp": (0.0, 1e5, "1/s"), "ki": (0.0, 1e7, "1/s^2"), "omega_b": (1e-3, 1e6, "1/s"),
+                      "ramp": (0.0, 1e9, "N m/s")})
 
     def schedule(self, model: WheelsetModel, speed: float, slope: float) -> float:
         """Scale factor from the normalised gains to torque gains [N m s] at ``speed`` and ``slope``."""
@@ -170,6 +197,13 @@ class PeakSeekingParams:
         the creepage noise and the search would otherwise stay where it started (kappa_init too low, damp
         rail); past the peak the slope turns negative and the probe stops, and the macro-slip protection
         bounds it. 0 holds in the deadband
+    probe_kappa_max : the probe climbs only while kappa is below this [-] (with ``mu_scaling``; the setpoint
+        otherwise): beyond the peak the curve is so flat (slope -0.02 ... -1, F/N within 1-4 % of the peak at
+        4x its creepage) that the slope stays uncertain, and an upward-only probe ratchets the setpoint up
+        (default-v2: to 6 %, 4x the peak); the plant's peak sits at kappa 0.046-0.051
+    target_elasticity : the search drives the elasticity s xi/mu to this small positive value rather than 0
+        [-]: 0.03 is at ~0.9x the peak creepage, 99.5-99.8 % of the peak force, and beyond the peak the
+        search then descends at gain * (0.03 + |s| xi/mu) * xi instead of crawling on a flat curve
     dither : relative amplitude of the square-wave setpoint dither that excites the slope filter [-]
     dither_period : period of the dither [s]
     engage_ratio : the loop leaves Adhesion for PeakSeeking when xi > engage_ratio * setpoint [-]
@@ -185,6 +219,8 @@ class PeakSeekingParams:
     gain: float = 1.0
     slope_deadband: float = 1.0
     probe_rate: float = 0.005
+    probe_kappa_max: float = 0.055
+    target_elasticity: float = 0.03
     dither: float = 0.15
     dither_period: float = 0.4
     engage_ratio: float = 0.7
@@ -193,7 +229,8 @@ class PeakSeekingParams:
         _check(self, {"setpoint_init": (1e-4, 0.5, ""), "setpoint_min": (1e-4, 0.5, ""),
                       "setpoint_max": (1e-4, 0.5, ""), "kappa_init": (1e-4, 1.0, ""),
                       "mu_scale_min": (1e-3, 1.0, ""), "rate": (0.0, 10.0, "1/s"), "gain": (0.0, 100.0, ""),
-                      "slope_deadband": (0.0, 100.0, ""), "probe_rate": (0.0, 10.0, "1/s"), "dither": (0.0, 0.9, ""),
+                      "slope_deadband": (0.0, 100.0, ""), "probe_rate": (0.0, 10.0, "1/s"),
+                      "probe_kappa_max": (1e-4, 1.0, ""), "target_elasticity": (0.0, 1.0, ""), "dither": (0.0, 0.9, ""),
                       "dither_period": (1e-3, 100.0, "s"), "engage_ratio": (0.0, 1.0, "")})
         if not self.setpoint_min <= self.setpoint_init <= self.setpoint_max:
             raise ParameterError(

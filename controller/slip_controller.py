@@ -160,13 +160,19 @@ def _dither(time: float, params: SlipControllerParams) -> float:
 
 
 def _pi(state: ControllerState, xi: float, speed: float, slope: float, demand: float,
-        params: SlipControllerParams, *, dither: float) -> tuple[float, float]:
-    """Scheduled PI with conditional integration; returns (torque, integrator) in N m."""
+        params: SlipControllerParams, *, dither: float, xi_high: float) -> tuple[float, float]:
+    """Scheduled PI with conditional integration; returns (torque, integrator) in N m.
+
+    ``xi_high`` is the creepage plus one standard deviation: while it is below the dithered setpoint's low
+    level the integrator rises at least at ``pi.ramp`` (the crawl at low speed, :class:`PIGains`).
+    """
     dt = params.dt
     k = params.pi.schedule(params.model, speed, slope)
     error = state.setpoint * (1.0 + dither) - xi
     prop = k * params.pi.kp * error
     integ = state.integrator + k * params.pi.ki * error * dt
+    if xi_high < state.setpoint * (1.0 - params.peak.dither):
+        integ = max(integ, state.integrator + params.pi.ramp * dt)
     raw = prop + integ
     if raw > demand:
         integ = min(state.integrator, demand - prop) if error > 0 else integ
@@ -179,10 +185,11 @@ def _pi(state: ControllerState, xi: float, speed: float, slope: float, demand: f
 def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, params: SlipControllerParams) -> float:
     """Setpoint rate [1/s] from the slope estimate: toward the maximum, bounded, held in the deadband."""
     pk = params.peak
-    if abs(slope) <= pk.slope_deadband * slope_std:
-        return pk.probe_rate if slope > 0.0 else 0.0     # probe upward on an uncertain non-negative slope
+    if abs(slope) <= pk.slope_deadband * slope_std:      # probe upward on an uncertain non-negative slope,
+        below = setpoint / _setpoint_scale(mu, params) < pk.probe_kappa_max       # up to the prior's bound
+        return pk.probe_rate if slope > 0.0 and below else 0.0
     elasticity = slope * setpoint / max(abs(mu), 0.05)
-    return float(np.clip(pk.gain * elasticity * setpoint, -pk.rate, pk.rate))
+    return float(np.clip(pk.gain * (elasticity - pk.target_elasticity) * setpoint, -pk.rate, pk.rate))
 
 
 def step(state: ControllerState, inputs: ControllerInputs, params: SlipControllerParams,
@@ -269,7 +276,8 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
             integ = torque - k * params.pi.kp * (sp - xi)
     if mode == Mode.PEAK_SEEKING:
         torque, integ = _pi(replace(state, setpoint=sp, integrator=integ), xi, speed, s_sched, demand, params,
-                            dither=0.0 if external else _dither(state.time, params))
+                            dither=0.0 if external else _dither(state.time, params),
+                            xi_high=xi + float(np.sqrt(xi_var)))
         if not external:
             sp = float(np.clip(sp + _peak_rate(mu, s_hat, s_std, sp, params) * dt, pk.setpoint_min,
                                pk.setpoint_max))
