@@ -1,0 +1,189 @@
+"""The pure core of the drive: python-control's rhs/output (:func:`drive_rhs`, :func:`drive_output`), the
+linearly implicit fixed step (:func:`step`) and the bulk temperature of the tread."""
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..heating import tread_temperature_step
+from .forces import _law_forces, _running_resistance_scalar
+from .params import DriveParams
+from .state import DriveOutputs, DriveState
+
+GRAVITY = 9.81
+"""Standard gravity [m/s²]."""
+
+
+def _as_params(params: DriveParams | Mapping[str, object]) -> DriveParams:
+    """python-control passes ``params`` as a dict: accept DriveParams, ``{"drive": DriveParams}`` (cheap: use
+    this with ``control.nlsys(..., params={"drive": p})``) or a mapping of DriveParams fields."""
+    if isinstance(params, DriveParams):
+        return params
+    if isinstance(params, Mapping) and isinstance(params.get("drive"), DriveParams) and len(params) == 1:
+        return params["drive"]
+    try:
+        return DriveParams(**dict(params or {}))
+    except TypeError as err:
+        raise ParameterError(f"drive params: expected DriveParams or a mapping of its fields, got {params!r}") from err
+
+
+def bulk_temperature_step(theta_bulk: float, power: float, speed: float, contact_temperature: float | None,
+                          dt: float, params: DriveParams) -> float:
+    """θ_b [K] after ``dt`` [s] of :func:`plant.heating.tread_temperature_step` with the axle's frictional
+    ``power`` [W] (half per wheel) held; ``contact_temperature`` (thermal laws: Θ = θ_b + Θ_mean [K]) caps the
+    heating so that Θ ≤ 2 Θ_mean (PHYSICS §6); None for isothermal laws (no cap)."""
+    if params.heating is None:
+        return float(theta_bulk)
+    flash = None if contact_temperature is None else max(contact_temperature - theta_bulk, 0.0)
+    return float(tread_temperature_step(max(theta_bulk, 0.0), 0.5 * abs(power), speed, dt, params.heating,
+                                        flash_rise=flash))
+
+
+_RATE_DT = 1e-3  # [s]; the bulk time constant is minutes, so a 1 ms step gives the rate to ~1e-5
+
+
+def _heating_rate(theta_bulk: float, out: DriveOutputs, speed: float, p: DriveParams) -> float:
+    """dθ_b/dt [K/s] from the heating model's step over a short interval."""
+    temp = out.contact_temperature if p.creep_law.thermal else None
+    return (bulk_temperature_step(theta_bulk, out.frictional_power, speed, temp, _RATE_DT, p) - theta_bulk) / _RATE_DT
+
+
+def drive_rhs(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.ndarray:
+    """dx/dt of the drive, python-control's ``updfcn(t, x, u, params)`` convention.
+
+    Parameters
+    ----------
+    t : time [s] (unused: the drive is time-invariant)
+    x : state, shape (5,) (:mod:`plant.drive` for the order and units)
+    u : input (torque request [N m], friction [-], roughness [-], grade [‰]), shape (4,)
+    params : DriveParams (or a mapping of its fields)
+
+    Returns
+    -------
+    dx/dt, shape (5,).
+    """
+    p = _as_params(params)
+    state = DriveState(*(float(c) for c in np.asarray(x, dtype=float).reshape(5)))
+    u = np.asarray(u, dtype=float).reshape(4)
+    out, (force, _, _, _) = _evaluate(state, u, p)
+    resistance, _ = _running_resistance_scalar(state.speed, p)
+    target = min(p.max_torque, max(-p.max_torque, float(u[0])))
+    return np.array([
+        (2.0 * force - resistance - p.mass * GRAVITY * float(u[3]) * 1e-3) / p.mass,
+        (state.torque - 2.0 * force * p.wheel_radius) / p.inertia,
+        (target - state.torque) / p.torque_lag,
+        _heating_rate(state.theta_bulk, out, state.speed, p),
+        state.speed,
+    ])
+
+
+def drive_output(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.ndarray:
+    """Outputs y, python-control's ``outfcn(t, x, u, params)``: the fields of :class:`DriveOutputs` in order.
+
+    ``x`` of shape (5,); returns shape (9,).
+    """
+    p = _as_params(params)
+    out, _ = _evaluate(DriveState(*np.asarray(x, dtype=float)), np.asarray(u, dtype=float), p)
+    return np.array(out, dtype=float)
+
+
+def _evaluate(state: DriveState, u, p: DriveParams, curve=None
+              ) -> tuple[DriveOutputs, tuple[float, float, float, float]]:
+    """Outputs at ``state`` and, for the integrator, (F, dF/dξ of one wheel, ∂ξ/∂v, ∂ξ/∂ω).
+
+    With ``curve`` (a :class:`plant.peak.CreepCurve` covering the operating point) the law values come from
+    its table; otherwise from one law call at ξ and ξ + h (the slope by a forward difference).
+    """
+    v, omega, torque, theta_b = state.speed, state.omega, state.torque, state.theta_bulk
+    friction, roughness = float(u[1]), float(u[2])
+    radius = p.wheel_radius
+    v0 = max(abs(v), p.v_reg)
+    slip = omega * radius - v
+    xi = slip / v0
+    clipped = abs(xi) >= 1.0
+    xc = max(-1.0, min(1.0, xi))
+    if curve is not None:
+        f0, slope, mu, temp = curve.at(xc, v0)
+    else:
+        h = 1e-6 + 1e-3 * abs(xc)
+        x2 = xc + h if xc + h <= 1.0 else xc - h
+        forces = _law_forces(p, p.rail_params(friction, roughness), theta_b, np.array([xc, x2]),
+                             np.array([v0, v0]))
+        f0, f1 = float(forces.fx[0]), float(forces.fx[1])
+        slope = (f1 - f0) / (x2 - xc)
+        mu = friction if forces.mu is None else float(forces.mu[0])
+        temp = theta_b if forces.temperature_rise is None else float(forces.temperature_rise[0])
+    load = p.wheel_load
+    out = DriveOutputs(creepage=xi, creep_force=2.0 * f0, traction_coeff=f0 / load, slope=slope / load, mu=mu,
+                       contact_temperature=temp, frictional_power=abs(2.0 * f0 * slip),
+                       motor_torque=torque / p.gear_ratio, motor_speed=omega * p.gear_ratio)
+    if clipped:
+        dxi_dv = dxi_dw = 0.0
+    else:
+        dxi_dw = radius / v0
+        dxi_dv = -(1.0 + (xi if v > 0 else -xi)) / v0 if abs(v) > p.v_reg else -1.0 / v0
+    return out, (f0, slope, dxi_dv, dxi_dw)
+
+
+def step(state, u, dt: float, params: DriveParams, *, curve=None, heat: bool = True
+         ) -> tuple[DriveState, DriveOutputs]:
+    """Advance the drive by ``dt`` [s]: a linearly implicit step, stable at any creep stiffness.
+
+    * torque: the exact solution of the first-order lag over the step (the request is held);
+    * (v, ω): one linearly implicit (Rosenbrock–Euler) step, (I − dt A) Δ = dt f, with A the Jacobian of the
+      creep coupling (slope dF/dξ from a second point of the same vectorised law call) and of the running
+      resistance; A-stable, so the wheel's creep mode (time constant J v0/(2 k R²), well below 1 ms near
+      standstill) is damped instead of exploding; the torque enters as its mean over the step;
+    * bulk temperature: ``plant.heating.step`` with the power at the start of the step;
+    * position: trapezoidal.
+
+    Parameters
+    ----------
+    state : DriveState or a sequence of 5 numbers (:mod:`plant.drive`)
+    u : input (torque request [N m], friction [-], roughness [-], grade [‰]), :func:`drive_input`
+    dt : step [s], > 0
+    params : DriveParams
+    curve : optional :class:`plant.peak.CreepCurve` that covers the operating point (its ``covers``): law
+        values are then interpolated from it instead of calling the law (what :class:`Drive` does)
+    heat : advance the bulk temperature (False: the caller does it less often, as :class:`Drive` does)
+
+    Returns
+    -------
+    (new state, outputs at the state entering the step)
+    """
+    if not dt > 0.0:
+        raise ParameterError(f"dt: expected > 0 s, got {dt!r}")
+    p = params
+    s = state if isinstance(state, DriveState) else DriveState(*(float(c) for c in state))
+    t_req, grade = float(u[0]), float(u[3])
+    out, (force, slope, dxi_dv, dxi_dw) = _evaluate(s, u, p, curve)
+    # torque lag, exact for a held request; its mean over the step drives the wheel
+    target = max(-p.max_torque, min(p.max_torque, t_req))
+    decay = math.exp(-dt / p.torque_lag)
+    torque_new = target + (s.torque - target) * decay
+    torque_mean = target + (s.torque - target) * (1.0 - decay) * p.torque_lag / dt
+    # linearly implicit Euler on (v, ω)
+    m, inertia, radius = p.mass, p.inertia, p.wheel_radius
+    resistance, dresistance = _running_resistance_scalar(s.speed, p)
+    f_v = (2.0 * force - resistance - m * GRAVITY * grade * 1e-3) / m
+    f_w = (torque_mean - 2.0 * force * radius) / inertia
+    a11 = (2.0 * slope * dxi_dv - dresistance) / m
+    a12 = 2.0 * slope * dxi_dw / m
+    a21 = -2.0 * radius * slope * dxi_dv / inertia
+    a22 = -2.0 * radius * slope * dxi_dw / inertia
+    m11, m12, m21, m22 = 1.0 - dt * a11, -dt * a12, -dt * a21, 1.0 - dt * a22
+    det = m11 * m22 - m12 * m21
+    if det < 0.1:  # only for an absurdly steep falling creep curve: fall back to the explicit step
+        m11, m12, m21, m22, det = 1.0, 0.0, 0.0, 1.0, 1.0
+    dv = dt * (f_v * m22 - m12 * f_w) / det
+    dw = dt * (m11 * f_w - m21 * f_v) / det
+    v_new = s.speed + dv
+    theta_new = s.theta_bulk
+    if heat:
+        temp = out.contact_temperature if p.creep_law.thermal else None
+        theta_new = bulk_temperature_step(s.theta_bulk, out.frictional_power, s.speed, temp, dt, p)
+    new = DriveState(v_new, s.omega + dw, torque_new, theta_new, s.position + 0.5 * (s.speed + v_new) * dt)
+    return new, out

@@ -1,0 +1,67 @@
+"""The thin stateful shell of the drive: :class:`Drive` holds the state, the rail and a creep-curve table."""
+from __future__ import annotations
+
+from .dynamics import bulk_temperature_step, step
+from .params import DriveParams
+from .state import DRY_RAIL, DriveOutputs, DriveState, RailState
+
+
+class Drive:
+    """Thin stateful shell around :func:`step`: holds the state, the rail and a cached creep curve.
+
+    The law is evaluated on a table (:func:`plant.peak.creep_curve`) rebuilt only when the rolling speed
+    leaves its speed bracket (5 %), the bulk temperature moves by more than ``theta_tol`` or the rail
+    changes; each step then costs a table look-up instead of a law call.
+
+    Parameters
+    ----------
+    params : DriveParams
+    state : initial state (default: at rest, cold)
+    rail : initial rail condition
+    theta_tol : bulk temperature change that triggers a new table [K]
+    heating_interval : the bulk temperature (τ of minutes) is advanced with the mean power of this
+        interval [s] instead of every step
+    """
+
+    def __init__(self, params: DriveParams, state: DriveState = DriveState(), rail: RailState = DRY_RAIL, *,
+                 theta_tol: float = 0.1, heating_interval: float = 0.1) -> None:
+        self.params = params
+        self.state = DriveState(*(float(c) for c in state))
+        self.rail = rail
+        self.theta_tol = float(theta_tol)
+        self.outputs: DriveOutputs | None = None
+        self._curve = None
+        self.curve_builds = 0
+        self.heating_interval = float(heating_interval)
+        self._energy = self._heat_time = 0.0
+
+    def curve(self):
+        """The creep curve table at the current operating point (rebuilt if it no longer covers it)."""
+        v0 = max(abs(self.state.speed), self.params.v_reg)
+        c = self._curve
+        if c is None or not c.covers(v0, self.state.theta_bulk, self.rail, theta_tol=self.theta_tol):
+            from ..peak import creep_curve  # plant.peak builds on plant.drive: import when first needed
+            c = self._curve = creep_curve(self.params, self.rail, self.state.theta_bulk, v0)
+            self.curve_builds += 1
+        return c
+
+    def step(self, torque_request: float, dt: float) -> DriveOutputs:
+        """Advance by ``dt`` [s] under ``torque_request`` [N m]; returns the outputs at the entering state."""
+        rail = self.rail
+        u = (float(torque_request), rail.friction, rail.roughness, rail.grade)
+        state, out = step(self.state, u, dt, self.params, curve=self.curve(), heat=False)
+        self._energy += out.frictional_power * dt
+        self._heat_time += dt
+        if self._heat_time >= self.heating_interval - 1e-12:
+            temp = out.contact_temperature if self.params.creep_law.thermal else None
+            theta = bulk_temperature_step(state.theta_bulk, self._energy / self._heat_time, state.speed, temp,
+                                          self._heat_time, self.params)
+            state = state._replace(theta_bulk=theta)
+            self._energy = self._heat_time = 0.0
+        self.state, self.outputs = state, out
+        return out
+
+    def peak(self) -> tuple[float, float]:
+        """(peak F/N [-], creepage at the peak [-]) at the current operating point, from the cached table."""
+        v0 = max(abs(self.state.speed), self.params.v_reg)
+        return self.curve().peak(v0, self.params.wheel_load)
