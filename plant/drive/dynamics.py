@@ -42,13 +42,19 @@ def bulk_temperature_step(theta_bulk: float, power: float, speed: float, contact
                                         flash_rise=flash))
 
 
+def _bulk_step(theta_bulk: float, power: float, speed: float, out: DriveOutputs, dt: float, p: DriveParams
+               ) -> float:
+    """:func:`bulk_temperature_step` capped by the contact temperature in ``out`` when the law is thermal."""
+    temp = out.contact_temperature if p.creep_law.thermal else None
+    return bulk_temperature_step(theta_bulk, power, speed, temp, dt, p)
+
+
 _RATE_DT = 1e-3  # [s]; the bulk time constant is minutes, so a 1 ms step gives the rate to ~1e-5
 
 
 def _heating_rate(theta_bulk: float, out: DriveOutputs, speed: float, p: DriveParams) -> float:
     """dθ_b/dt [K/s] from the heating model's step over a short interval."""
-    temp = out.contact_temperature if p.creep_law.thermal else None
-    return (bulk_temperature_step(theta_bulk, out.frictional_power, speed, temp, _RATE_DT, p) - theta_bulk) / _RATE_DT
+    return (_bulk_step(theta_bulk, out.frictional_power, speed, out, _RATE_DT, p) - theta_bulk) / _RATE_DT
 
 
 def drive_rhs(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.ndarray:
@@ -183,7 +189,6 @@ def step(state, u, dt: float, params: DriveParams, *, curve=None, heat: bool = T
     v_new = s.speed + dv
     theta_new = s.theta_bulk
     if heat:
-        temp = out.contact_temperature if p.creep_law.thermal else None
-        theta_new = bulk_temperature_step(s.theta_bulk, out.frictional_power, s.speed, temp, dt, p)
+        theta_new = _bulk_step(s.theta_bulk, out.frictional_power, s.speed, out, dt, p)
     new = DriveState(v_new, s.omega + dw, torque_new, theta_new, s.position + 0.5 * (s.speed + v_new) * dt)
     return new, out

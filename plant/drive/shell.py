@@ -1,7 +1,7 @@
 """The thin stateful shell of the drive: :class:`Drive` holds the state, the rail and a creep-curve table."""
 from __future__ import annotations
 
-from .dynamics import bulk_temperature_step, step
+from .dynamics import _bulk_step, step
 from .params import DriveParams
 from .state import DRY_RAIL, DriveOutputs, DriveState, RailState
 
@@ -53,9 +53,8 @@ class Drive:
         self._energy += out.frictional_power * dt
         self._heat_time += dt
         if self._heat_time >= self.heating_interval - 1e-12:
-            temp = out.contact_temperature if self.params.creep_law.thermal else None
-            theta = bulk_temperature_step(state.theta_bulk, self._energy / self._heat_time, state.speed, temp,
-                                          self._heat_time, self.params)
+            theta = _bulk_step(state.theta_bulk, self._energy / self._heat_time, state.speed, out, self._heat_time,
+                               self.params)
             state = state._replace(theta_bulk=theta)
             self._energy = self._heat_time = 0.0
         self.state, self.outputs = state, out
