@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import heapq
 import itertools
+import os
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -254,10 +255,22 @@ def drive_metadata(drive_params) -> dict[str, object]:
             "davis_a": d.davis_a, "davis_b": d.davis_b, "davis_c": d.davis_c}
 
 
+#: shortest run [simulated s] for which run_scenario writes the recording in a child process by default (the
+#: child's start, ~1 s of imports, overlaps the run; shorter runs would wait for it)
+RECORDER_PROCESS_MIN_S = 5.0
+
+
+def _recorder_process_pays(duration_s: float, codec) -> bool:
+    import multiprocessing
+
+    return (duration_s >= RECORDER_PROCESS_MIN_S and codec.source is not None
+            and multiprocessing.parent_process() is None and (os.cpu_count() or 1) >= 2)
+
+
 def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None = None, codec=None,
                  dbc_file=None, progress: Callable[[float], None] | None = None,
                  extra_metadata: dict[str, dict[str, object]] | None = None,
-                 controller: Node | None = None) -> ScenarioRun:
+                 controller: Node | None = None, recorder_process: bool | None = None) -> ScenarioRun:
     """Run ``scenario`` (a :class:`bench.scenario.Scenario`) in lockstep with driver, controller, plant and
     recorder nodes, recording every frame to ``out_path`` (MCAP).
 
@@ -266,6 +279,11 @@ def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None 
     wall-clock time is written, so the same scenario, seed and duration give a byte-identical file.
     ``controller`` replaces the default controller node (the constant-creepage PI on the drive's radius and
     torque limit), e.g. one that sweeps its setpoint (:mod:`bench.diagnose.sweep`).
+
+    ``recorder_process`` writes the MCAP file in a child process (:class:`bench.recording.process.
+    RecorderProcess`: the same bytes, on the other core); ``None`` (default) does so for runs of at least
+    :data:`RECORDER_PROCESS_MIN_S` simulated seconds started from a main process (not from a worker of a pool,
+    whose siblings already use the cores) with a codec loaded from a file.
     """
     from controller.creep_pi import CreepPIParams
 
@@ -275,6 +293,7 @@ def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None 
     from .nodes.plant_node import PlantNode
     from .nodes.recorder_node import RecorderNode
     from .recording import McapRecorder, package_versions
+    from .recording.process import RecorderProcess
 
     codec = codec or Codec.from_dbc(dbc_file)
     duration = scenario.duration if duration_s is None else float(duration_s)
@@ -291,8 +310,17 @@ def run_scenario(scenario, *, out_path, seed: int = 0, duration_s: float | None 
     # the DBC file is attached byte for byte (not cantools' regeneration): the one given, else the one the codec
     # was loaded from (the package DBC by default); the recorder decodes through the nodes' codec, whose memo
     # holds the frames the receivers just decoded
-    recorder = McapRecorder(out_path, codec.database, dbc_file=dbc_file or codec.source, metadata=metadata,
-                            decode=lambda message, data: codec.raw_signals(message.frame_id, data))
+    if recorder_process is None:
+        recorder_process = _recorder_process_pays(duration, codec)
+    if recorder_process:
+        if codec.source is None:
+            raise ParameterError("recorder_process: the recorder process loads the DBC from a file; the codec "
+                                 "has none (build it with Codec.from_dbc)")
+        recorder = RecorderProcess(out_path, codec.source, attach=dbc_file or codec.source, codec_decode=True,
+                                   metadata=metadata)
+    else:
+        recorder = McapRecorder(out_path, codec.database, dbc_file=dbc_file or codec.source, metadata=metadata,
+                                decode=lambda message, data: codec.raw_signals(message.frame_id, data))
     config = ControllerConfig(pi=CreepPIParams(wheel_radius=d.wheel_radius, max_torque=d.max_torque),
                               inertia=d.inertia, normal_load=2.0 * d.wheel_load)
     nodes = [DriverNode(scenario, codec=codec), controller or ControllerNode(config, codec=codec),
