@@ -57,6 +57,19 @@ def _heating_rate(theta_bulk: float, out: DriveOutputs, speed: float, p: DrivePa
     return (_bulk_step(theta_bulk, out.frictional_power, speed, out, _RATE_DT, p) - theta_bulk) / _RATE_DT
 
 
+def _torque_target(request: float, p: DriveParams) -> float:
+    """Where the axle torque heads: the request clipped to ±``max_torque`` [N m]."""
+    return max(-p.max_torque, min(p.max_torque, request))
+
+
+def _accelerations(force: float, torque: float, resistance: float, grade: float, p: DriveParams
+                   ) -> tuple[float, float]:
+    """(dv/dt [m/s²], dω/dt [rad/s²]) from the creep force of one wheel [N], the axle torque [N m], the running
+    resistance [N] and the grade [‰] (equations in :mod:`plant.drive`)."""
+    return ((2.0 * force - resistance - p.mass * GRAVITY * grade * 1e-3) / p.mass,
+            (torque - 2.0 * force * p.wheel_radius) / p.inertia)
+
+
 def drive_rhs(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.ndarray:
     """dx/dt of the drive, python-control's ``updfcn(t, x, u, params)`` convention.
 
@@ -76,11 +89,10 @@ def drive_rhs(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.
     u = np.asarray(u, dtype=float).reshape(4)
     out, (force, _, _, _) = _evaluate(state, u, p)
     resistance, _ = _running_resistance_scalar(state.speed, p)
-    target = min(p.max_torque, max(-p.max_torque, float(u[0])))
+    dv, dw = _accelerations(force, state.torque, resistance, float(u[3]), p)
     return np.array([
-        (2.0 * force - resistance - p.mass * GRAVITY * float(u[3]) * 1e-3) / p.mass,
-        (state.torque - 2.0 * force * p.wheel_radius) / p.inertia,
-        (target - state.torque) / p.torque_lag,
+        dv, dw,
+        (_torque_target(float(u[0]), p) - state.torque) / p.torque_lag,
         _heating_rate(state.theta_bulk, out, state.speed, p),
         state.speed,
     ])
@@ -167,15 +179,14 @@ def step(state, u, dt: float, params: DriveParams, *, curve=None, heat: bool = T
     t_req, grade = float(u[0]), float(u[3])
     out, (force, slope, dxi_dv, dxi_dw) = _evaluate(s, u, p, curve)
     # torque lag, exact for a held request; its mean over the step drives the wheel
-    target = max(-p.max_torque, min(p.max_torque, t_req))
+    target = _torque_target(t_req, p)
     decay = math.exp(-dt / p.torque_lag)
     torque_new = target + (s.torque - target) * decay
     torque_mean = target + (s.torque - target) * (1.0 - decay) * p.torque_lag / dt
     # linearly implicit Euler on (v, ω)
     m, inertia, radius = p.mass, p.inertia, p.wheel_radius
     resistance, dresistance = _running_resistance_scalar(s.speed, p)
-    f_v = (2.0 * force - resistance - m * GRAVITY * grade * 1e-3) / m
-    f_w = (torque_mean - 2.0 * force * radius) / inertia
+    f_v, f_w = _accelerations(force, torque_mean, resistance, grade, p)
     a11 = (2.0 * slope * dxi_dv - dresistance) / m
     a12 = 2.0 * slope * dxi_dw / m
     a21 = -2.0 * radius * slope * dxi_dv / inertia
