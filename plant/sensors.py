@@ -87,10 +87,20 @@ GROUND_SPEED = SensorParams(period=0.020, latency=0.020, resolution=1e-3, noise_
                             low=0.0)
 
 
+#: samples whose noise a Sensor draws from its Generator at once
+NOISE_BLOCK = 256
+
+
 def measure(value: float, params: SensorParams, rng: np.random.Generator) -> float:
     """One reading of the true ``value``: noise, bias, quantisation, range (module docstring). Pure but for
     the two normal draws taken from ``rng`` (always two, so streams stay aligned whatever the settings)."""
     n1, n2 = rng.standard_normal(2)
+    return reading(value, params, float(n1), float(n2))
+
+
+def reading(value: float, params: SensorParams, n1: float, n2: float) -> float:
+    """The reading of the true ``value`` for the standard normal draws ``n1`` (scale) and ``n2`` (additive):
+    the deterministic part of :func:`measure` (scalar math, no numpy)."""
     y = value * (1.0 + params.scale_noise_std * n1) + params.noise_std * n2 + params.bias
     if params.resolution > 0.0:
         y = round(y / params.resolution) * params.resolution
@@ -109,6 +119,12 @@ class Sensor:
     params : the channel's SensorParams
     rng : the Generator all noise is drawn from (inject one per sensor, seeded, for reproducible runs)
     start : time of the first sample [s]
+
+    The normal draws are taken from ``rng`` in blocks of :data:`NOISE_BLOCK` samples (two per sample), in
+    the order :func:`measure` takes them one sample at a time: numpy's ``standard_normal(2 k)`` is the
+    concatenation of ``k`` calls of ``standard_normal(2)``, so the readings are those of :func:`measure` on
+    the same Generator -- only the Generator runs ahead of the samples taken (do not share it with anything
+    else that draws, or the streams interleave differently).
     """
 
     def __init__(self, params: SensorParams, rng: np.random.Generator, *, start: float = 0.0) -> None:
@@ -119,6 +135,7 @@ class Sensor:
         self._line: deque[float] = deque()
         self._index = 0
         self._start = float(start)
+        self._noise: list[float] = []  # normal draws not used yet, next one last
         self.last: float | None = None
 
     @property
@@ -129,10 +146,13 @@ class Sensor:
     def sample(self, value: float) -> float:
         """Take one sample of the true ``value`` and return the reading available now (``delay_samples``
         samples old; until the line has filled, the first reading)."""
-        reading = measure(value, self.params, self._rng)
+        noise = self._noise
+        if not noise:
+            noise.extend(reversed(self._rng.standard_normal(2 * NOISE_BLOCK).tolist()))
+        y = reading(value, self.params, noise.pop(), noise.pop())
         if not self._line:
-            self._line.extend([reading] * self.params.delay_samples)
-        self._line.append(reading)
+            self._line.extend([y] * self.params.delay_samples)
+        self._line.append(y)
         self._index += 1
         self.last = self._line.popleft()
         return self.last
