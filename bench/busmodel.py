@@ -82,7 +82,11 @@ class BusModel:
         return int(round(bits * NS_PER_S / self.bitrate))
 
     def bits(self, frame: can.Message) -> int:
-        """Bits ``frame`` occupies on the bus (memoised on ID and payload: stuffing depends on both)."""
+        """Bits ``frame`` occupies on the bus (a custom ``frame_bits`` is memoised on ID and payload: stuffing
+        depends on both; the default one is not: alive counters make most payloads new, and it takes its
+        header from a table per ID and DLC)."""
+        if self._frame_bits is _exact_frame_bits:
+            return _exact_frame_bits(frame)
         key = (frame.arbitration_id, bytes(frame.data))
         n = self._bits_cache.get(key)
         if n is None:

@@ -17,6 +17,8 @@ when frames follow each other back to back.
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import can
 
 from plant.errors import ParameterError
@@ -152,10 +154,64 @@ def frame_bits_of(arbitration_id: int, data: bytes | bytearray = b"", *, extende
     return nbits + count_stuff_bits(bits, nbits) + TRAILER_BITS + INTERFRAME_BITS
 
 
+def _stuff_table_7() -> tuple[tuple[tuple[int, int], ...], ...]:
+    """Like :data:`_STUFF_TABLE` for 7-bit values (the head of the 15-bit CRC field)."""
+    table = []
+    for state in range(10):
+        row = []
+        for value in range(128):
+            stuff, s = 0, state
+            for i in range(6, -1, -1):
+                added, s = _stuff_step(s, (value >> i) & 1)
+                stuff += added
+            row.append((stuff, s))
+        table.append(tuple(row))
+    return tuple(table)
+
+
+_STUFF_TABLE_7 = _stuff_table_7()
+#: SOF, 11-bit ID, RTR, IDE, r0, DLC: the header of a standard frame [bits]
+_STANDARD_HEADER_BITS = 19
+
+
+@lru_cache(maxsize=4096)
+def _standard_header(arbitration_id: int, dlc: int) -> tuple[int, int, int]:
+    """(CRC-15 register, stuff bits so far, stuffing state) after the header of a standard data frame."""
+    bits = (arbitration_id << 7) | dlc  # SOF=0 leads, RTR=IDE=r0=0
+    stuff, state = 0, _IDLE_STATE
+    for i in range(_STANDARD_HEADER_BITS - 1, -1, -1):
+        added, state = _stuff_step(state, (bits >> i) & 1)
+        stuff += added
+    return crc15(bits, _STANDARD_HEADER_BITS), stuff, state
+
+
+def _standard_data_frame_bits(arbitration_id: int, data: bytes | bytearray) -> int:
+    """:func:`frame_bits_of` of a standard data frame from a precomputed header: CRC and stuffing continued
+    byte-wise over the data and the CRC field (the same bit sequence, so the same count)."""
+    crc, stuff, state = _standard_header(arbitration_id, len(data))
+    crc_table, stuff_table = _CRC15_TABLE, _STUFF_TABLE
+    for byte in data:
+        crc = ((crc << 8) & 0x7FFF) ^ crc_table[((crc >> 7) ^ byte) & 0xFF]
+        added, state = stuff_table[state][byte]
+        stuff += added
+    added, state = _STUFF_TABLE_7[state][crc >> 8]
+    stuff += added
+    stuff += stuff_table[state][crc & 0xFF][0]
+    return (_STANDARD_HEADER_BITS + CRC_BITS + TRAILER_BITS + INTERFRAME_BITS) + 8 * len(data) + stuff
+
+
 def frame_bits(message: can.Message) -> int:
-    """Exact length [bits] of ``message`` on a classic CAN bus, its real stuff bits and the interframe space included."""
+    """Exact length [bits] of ``message`` on a classic CAN bus, its real stuff bits and the interframe space included.
+
+    Standard data frames take a fast path (header precomputed per ID and DLC); the result is that of
+    :func:`frame_bits_of`.
+    """
     if message.is_fd or message.is_error_frame:
         raise ParameterError(f"frame 0x{message.arbitration_id:X}: expected a classic CAN data or remote frame")
+    data = message.data
+    if (not message.is_extended_id and not message.is_remote_frame and 0 <= message.arbitration_id <= 0x7FF
+            and message.dlc == len(data) <= MAX_DLC):
+        return _standard_data_frame_bits(message.arbitration_id, data)
     return frame_bits_of(message.arbitration_id, message.data, extended=message.is_extended_id,
                          remote=message.is_remote_frame, dlc=message.dlc)
 

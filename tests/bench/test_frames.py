@@ -139,3 +139,13 @@ def test_frame_bits_of_codec_messages_and_duration() -> None:
 def test_bad_input_is_refused(call, match: str) -> None:
     with pytest.raises(ParameterError, match=match):
         call()
+
+
+@given(arbitration_id=st.integers(0, 0x7FF), data=_BYTES)
+def test_fast_path_of_standard_data_frames_equals_the_general_one(arbitration_id: int, data: bytes) -> None:
+    """frame_bits takes a precomputed header for standard data frames; frame_bits_of builds the whole
+    sequence and stuffs it; the explicit stuffer of this file agrees with both."""
+    msg = can.Message(arbitration_id=arbitration_id, is_extended_id=False, data=data)
+    bits, nbits = stuffed_region(arbitration_id, data)
+    sent = _stuff_reference(format(bits, f"0{nbits}b"))
+    assert frame_bits(msg) == frame_bits_of(arbitration_id, data) == len(sent) + 10 + 3
