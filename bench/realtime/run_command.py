@@ -41,6 +41,7 @@ def recorded_bus_load(path: Path, *, duration: float, bitrate: float) -> float:
 def run_realtime_command(args: argparse.Namespace) -> int:
     """The ``--realtime`` branch of ``bench run`` (same options; see :mod:`bench.commands.run`)."""
     from ..baselines import DEFAULT_CONTROLLER
+    from ..commands.busload import database_bitrate
     from ..dbc import load_dbc
     from ..metrics import metrics_from_recording
     from ..plots import plot_run
@@ -64,7 +65,7 @@ def run_realtime_command(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - start
     db = load_dbc(args.dbc)
     frames = {db.get_message_by_frame_id(i).name: n for i, n in sorted(result.nodes["recorder"].received.items())}
-    bitrate = float(db.buses[0].baudrate if db.buses and db.buses[0].baudrate else 500_000)
+    bitrate = database_bitrate(db)
     trace = load_trace(path)
     law = Recording(path).metadata()["creep_law"]["name"]
     summary = summarize(trace, scenario=scenario.name, seed=args.seed, law=law, duration_s=duration,
