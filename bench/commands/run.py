@@ -6,11 +6,15 @@ import datetime
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from plant.errors import ParameterError
 
 from ..dbc import add_dbc_option
 from ..scenario import DEFAULT_SCENARIO, get_scenario, list_scenarios
+
+if TYPE_CHECKING:
+    from ..summary import Trace
 
 
 def add_subparser(subparsers: argparse._SubParsersAction) -> None:
@@ -85,7 +89,6 @@ def run(args: argparse.Namespace) -> int:
         print(describe_scenarios())
         return 0
     from ..baselines import controller_params, run_with_controller
-    from ..plots import plot_run
     from ..summary import load_trace, summarize
 
     scenario = get_scenario(args.scenario)
@@ -131,14 +134,23 @@ def run(args: argparse.Namespace) -> int:
         db_names[db.get_message_by_frame_id(ident).name] = n
     summary = summarize(trace, scenario=scenario.name, seed=args.seed, law=done.law, duration_s=duration,
                         frames=db_names, bus_load=result.bus_load, bad_frames=done.bad_frames, wall_s=wall)
-    print(f"recording {path}")
-    if not args.no_plot:
-        png = path.with_suffix(".png")
-        plot_run(trace, png, title=f"{scenario.name}  seed {args.seed}  {done.law}",
-                 wheel_radius=scenario.drive.wheel_radius)
-        print(f"plot      {png}")
-    print(summary)
+    print_run(path, trace, summary, title=f"{scenario.name}  seed {args.seed}  {done.law}",
+              wheel_radius=scenario.drive.wheel_radius, plot=not args.no_plot)
     from ..metrics import metrics_from_recording
 
     print(metrics_from_recording(path))
     return 0
+
+
+def print_run(path: Path, trace: Trace, summary: str, *, title: str, wheel_radius: float, plot: bool) -> None:
+    """Print where the recording is, plot it beside itself as PNG (``plot``) and print the run's summary: the
+    report of ``bench run``, lockstep or ``--realtime`` (``trace`` from :func:`bench.summary.load_trace`,
+    ``wheel_radius`` [m])."""
+    print(f"recording {path}")
+    if plot:
+        from ..plots import plot_run
+
+        png = path.with_suffix(".png")
+        plot_run(trace, png, title=title, wheel_radius=wheel_radius)
+        print(f"plot      {png}")
+    print(summary)

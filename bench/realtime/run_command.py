@@ -43,8 +43,8 @@ def run_realtime_command(args: argparse.Namespace) -> int:
     from ..baselines import DEFAULT_CONTROLLER
     from ..commands.busload import database_bitrate
     from ..dbc import load_dbc
+    from ..commands.run import print_run
     from ..metrics import metrics_from_recording
-    from ..plots import plot_run
     from ..recording import Recording
     from ..summary import load_trace, summarize
 
@@ -71,13 +71,8 @@ def run_realtime_command(args: argparse.Namespace) -> int:
     summary = summarize(trace, scenario=scenario.name, seed=args.seed, law=law, duration_s=duration,
                         frames=frames, bus_load=recorded_bus_load(path, duration=duration, bitrate=bitrate),
                         bad_frames=sum(sum(r.bad.values()) for r in result.nodes.values()), wall_s=None)
-    print(f"recording {path}")
-    if not args.no_plot:
-        png = path.with_suffix(".png")
-        plot_run(trace, png, title=f"{scenario.name}  seed {args.seed}  {law}  (real time)",
-                 wheel_radius=scenario.drive.wheel_radius)
-        print(f"plot      {png}")
-    print(summary)
+    print_run(path, trace, summary, title=f"{scenario.name}  seed {args.seed}  {law}  (real time)",
+              wheel_radius=scenario.drive.wheel_radius, plot=not args.no_plot)
     print(f"wall      {wall:.1f} s for {duration:g} s in real time (process start-up and drain included)")
     print("real-time nodes (jitter = release lateness; a deadline miss = a cycle that ended after its period)")
     print("\n".join(result.summary().splitlines()[1:]))
