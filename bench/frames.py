@@ -109,14 +109,15 @@ def _stuff_step(state: int, bit: int) -> tuple[int, int]:
     return 0, (run << 1) | bit
 
 
-def _stuff_table() -> tuple[tuple[tuple[int, int], ...], ...]:
+def _stuff_table(width: int = 8) -> tuple[tuple[tuple[int, int], ...], ...]:
+    """Per stuffing state and ``width``-bit value (MSB first): (stuff bits added, new state)."""
     table = []
     for state in range(10):  # run 0..4, value 0..1
         row = []
-        for byte in range(256):
+        for value in range(1 << width):
             stuff, s = 0, state
-            for i in range(7, -1, -1):
-                added, s = _stuff_step(s, (byte >> i) & 1)
+            for i in range(width - 1, -1, -1):
+                added, s = _stuff_step(s, (value >> i) & 1)
                 stuff += added
             row.append((stuff, s))
         table.append(tuple(row))
@@ -154,22 +155,8 @@ def frame_bits_of(arbitration_id: int, data: bytes | bytearray = b"", *, extende
     return nbits + count_stuff_bits(bits, nbits) + TRAILER_BITS + INTERFRAME_BITS
 
 
-def _stuff_table_7() -> tuple[tuple[tuple[int, int], ...], ...]:
-    """Like :data:`_STUFF_TABLE` for 7-bit values (the head of the 15-bit CRC field)."""
-    table = []
-    for state in range(10):
-        row = []
-        for value in range(128):
-            stuff, s = 0, state
-            for i in range(6, -1, -1):
-                added, s = _stuff_step(s, (value >> i) & 1)
-                stuff += added
-            row.append((stuff, s))
-        table.append(tuple(row))
-    return tuple(table)
-
-
-_STUFF_TABLE_7 = _stuff_table_7()
+#: the same for 7-bit values (the head of the 15-bit CRC field)
+_STUFF_TABLE_7 = _stuff_table(7)
 #: SOF, 11-bit ID, RTR, IDE, r0, DLC: the header of a standard frame [bits]
 _STANDARD_HEADER_BITS = 19
 
