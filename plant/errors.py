@@ -26,14 +26,6 @@ class ConvergenceError(BenchError, ArithmeticError):
     """An iterative solver did not reach its tolerance."""
 
 
-def _describe(value: object) -> str:
-    arr = np.asarray(value)
-    if arr.ndim == 0:
-        return repr(arr.item())
-    bad = arr.ravel()
-    return f"array of shape {arr.shape} (e.g. {bad[0]!r})"
-
-
 def as_float_array(name: str, value: object) -> np.ndarray:
     """Return ``value`` as a float array, refusing NaN and infinities with a message naming ``name``."""
     try:

@@ -112,12 +112,6 @@ class Model:
             return "she-slip", {"mu0": mu, "A": values["A"], "B": values["B"], **k}
         return "she", {"mu": mu, **k}
 
-    def effect_size(self, cond: "Conditions", values: dict[str, float], effect: str) -> float:
-        """90th percentile of the change of the predicted F/N [-] when ``effect`` is switched off at the
-        fitted values (an effect may show only at the high creepages of the fastest runs)."""
-        off = {**values, **NULL_VALUES[effect]}
-        return float(np.quantile(np.abs(self.predict(cond, values) - self.predict(cond, off)), 0.9))
-
     def predict(self, cond: "Conditions", values: dict[str, float]) -> np.ndarray:
         """Traction coefficient Fx/N [-] (n,) at the measured conditions."""
         return model_traction(cond, self.effects, values)
