@@ -89,6 +89,9 @@ class Node:
         self._oneshots: EventQueue[Callable[[int], None]] = EventQueue()
         self._started = False
         self._now_ns = 0
+        #: next_due_ns() as of the last advance (None: to be computed; timers change only in advance, start,
+        #: _every and _at, which reset it)
+        self._due: tuple[int | None] | None = None
         db = codec.database
         self._consumed: dict[int, str] = {}
         for msg_name in consumes:
@@ -158,11 +161,13 @@ class Node:
         """Register ``callback(now_ns)`` to run every ``period_s`` [s] from the start (registration order is
         the order of execution at a shared instant)."""
         self._timers.append((PeriodicTimer(to_ns(period_s)), callback))
+        self._due = None
 
     def _at(self, t_s: float, callback: Callable[[int], None]) -> None:
         """Register ``callback(now_ns)`` to run once at ``t_s`` [s] of the node's time (before the periodic
         timers of the same instant)."""
         self._oneshots.push(to_ns(t_s), callback)
+        self._due = None
 
     def start(self, now_ns: int = 0) -> None:
         """Arm the timers: the first firing of each is at ``now_ns``."""
@@ -170,21 +175,27 @@ class Node:
             timer.next_ns = int(now_ns)
         self._now_ns = int(now_ns)
         self._started = True
+        self._due = None
         self._on_start(now_ns)
 
     def next_due_ns(self) -> int | None:
         """Earliest instant a timer of this node fires [ns], None if it has none."""
-        due = min((t.next_ns for t, _ in self._timers), default=None)
+        cached = self._due
+        if cached is not None:
+            return cached[0]
+        due = min([t.next_ns for t, _ in self._timers], default=None)
         once = self._oneshots.peek_time()
-        if once is None:
-            return due
-        return once if due is None else min(due, once)
+        if once is not None:
+            due = once if due is None else min(due, once)
+        self._due = (due,)
+        return due
 
     def advance(self, now_ns: int) -> list[can.Message]:
         """Run everything due at or before ``now_ns`` [ns]; return the frames to transmit, oldest first."""
         if not self._started:
             self.start(now_ns)
         self._now_ns = now_ns
+        self._due = None
         self._supervise(now_ns)
         for callback in self._oneshots.pop_due(now_ns):
             callback(now_ns)
@@ -192,6 +203,7 @@ class Node:
             if timer.fire(now_ns):
                 callback(now_ns)
         out, self._outbox = self._outbox, []
+        self._due = None  # the timers moved (a callback may have asked for the due time half-way)
         return out
 
     def tick(self, t: float) -> list[can.Message]:
