@@ -20,6 +20,7 @@ from __future__ import annotations
 import os
 import pickle
 import queue
+import signal
 import struct
 import subprocess
 import sys
@@ -76,7 +77,8 @@ def _read_exact(stream: IO[bytes], n: int) -> bytes:
 
 def _serve(inbox: IO[bytes], outbox: IO[bytes]) -> None:
     """The child: the first item names the output, DBC and metadata; then frames and metadata records until
-    finish, after which the error (or None) goes back on ``outbox``."""
+    finish (or the end of ``inbox``: the file is finished with what arrived), after which the error (or None)
+    goes back on ``outbox``."""
     error: str | None = None
     recorder = None
     try:
@@ -85,7 +87,10 @@ def _serve(inbox: IO[bytes], outbox: IO[bytes]) -> None:
     except Exception as err:  # reported at finish; keep reading so that the parent never blocks
         error = f"{type(err).__name__}: {err}"
     while True:
-        item = _receive(inbox)
+        try:
+            item = _receive(inbox)
+        except EOFError:  # the bench's process is gone: finish the file with what arrived
+            break
         kind = item[0]
         if kind == _FINISH:
             break
@@ -275,6 +280,7 @@ class RecorderProcess:
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the bench's to handle: it still calls finish
     _replies = sys.stdout.buffer
     sys.stdout = sys.stderr  # a stray print must not corrupt the reply
     _serve(sys.stdin.buffer, _replies)

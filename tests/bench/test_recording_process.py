@@ -94,3 +94,16 @@ def test_default_choice_of_the_recorder_process() -> None:
     assert _recorder_process_pays(RECORDER_PROCESS_MIN_S, codec) is True  # pytest runs in a main process
     assert _recorder_process_pays(RECORDER_PROCESS_MIN_S / 2, codec) is False  # short: waiting for the child
     assert _recorder_process_pays(RECORDER_PROCESS_MIN_S, Codec(codec.database)) is False  # no file to load
+
+
+def test_the_file_is_finished_when_the_bench_process_vanishes(tmp_path: Path, traffic) -> None:
+    """The pipe closing without a finish (the bench's process killed) still leaves a complete file."""
+    rec = RecorderProcess(tmp_path / "cut.mcap", SMALL_DBC, batch=10)
+    for frame, sender in traffic[:100]:
+        rec.record(frame, sender=sender)
+    rec._push_batch()
+    rec._outbox.put(None)  # what the death of the bench's process looks like to the child: end of its stdin
+    rec._sender.join()
+    assert rec._process.wait(timeout=60) == 0
+    rec._process.stdout.close()
+    assert len(list(Recording(tmp_path / "cut.mcap").frames())) == 100  # readable without allow_incomplete
