@@ -1,10 +1,13 @@
 """Lockstep bench speed: real-time factor of the default scenario with recording, frames/s, and a profile.
 
     .venv/bin/python benchmarks/perf_lockstep.py [--duration S] [--profile-duration S] [--top N]
+                                                 [--recorder auto|process|in-process] [--repeat N]
 
-Prints the machine, the real-time factor (simulated s per wall s; target >= 20x on a 2-core machine), the
-frames per wall second through bus model + python-can virtual buses + codec + MCAP recorder, and a cProfile
-breakdown (own time per function, grouped by module) of a shorter run.
+Prints the machine, the real-time factor (simulated s per wall s; target >= 20x on a 2-core machine), the CPU
+time of the bench's thread (what a free second core leaves on the critical path: with the recorder in its own
+process the MCAP writing is not in it), the frames per wall second through bus model + python-can virtual
+buses + codec + MCAP recorder, and a cProfile breakdown (own time per function, grouped by module) of a shorter
+run (the bench's process only).
 """
 from __future__ import annotations
 
@@ -45,10 +48,14 @@ def _warm_up(out: Path, codec: Codec) -> None:
     run_scenario(get_scenario("default-v2"), out_path=out, seed=0, duration_s=0.01, codec=codec)
 
 
-def _run(duration: float, out: Path, codec: Codec):
-    start = time.perf_counter()
-    done = run_scenario(get_scenario("default-v2"), out_path=out, seed=0, duration_s=duration, codec=codec)
-    return done, time.perf_counter() - start
+RECORDER_MODES = {"auto": None, "process": True, "in-process": False}
+
+
+def _run(duration: float, out: Path, codec: Codec, recorder_process: bool | None = None):
+    start, cpu = time.perf_counter(), time.thread_time()
+    done = run_scenario(get_scenario("default-v2"), out_path=out, seed=0, duration_s=duration, codec=codec,
+                        recorder_process=recorder_process)
+    return done, time.perf_counter() - start, time.thread_time() - cpu
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,22 +63,28 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--duration", type=float, default=20.0, help="simulated seconds for the timing run")
     ap.add_argument("--profile-duration", type=float, default=5.0, help="simulated seconds for the profile")
     ap.add_argument("--top", type=int, default=25, help="functions listed in the profile")
+    ap.add_argument("--recorder", choices=sorted(RECORDER_MODES), default="auto",
+                    help="MCAP recorder in its own process, in the bench's, or run_scenario's choice (auto)")
+    ap.add_argument("--repeat", type=int, default=1, help="timing runs (each printed)")
     args = ap.parse_args(argv)
     codec = Codec.from_dbc()
     print(f"machine: {_machine()}; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     with tempfile.TemporaryDirectory() as tmp:
         _warm_up(Path(tmp) / "warm.mcap", codec)
-        done, wall = _run(args.duration, Path(tmp) / "timing.mcap", codec)
-        frames = done.result.total_frames
-        size = (Path(tmp) / "timing.mcap").stat().st_size
-        print(f"default-v2, {args.duration:g} s simulated in {wall:.2f} s wall: "
-              f"real-time factor {args.duration / wall:.2f}x (target >= 20x)")
-        print(f"frames: {frames} ({frames / args.duration:.0f} per simulated s, {frames / wall:.0f} per wall s "
-              f"through bus model + virtual buses + codec + recorder); bus load {100 * done.result.bus_load:.1f} %; "
-              f"recording {size / 1e6:.2f} MB")
+        mode = RECORDER_MODES[args.recorder]
+        for _ in range(max(1, args.repeat)):
+            done, wall, cpu = _run(args.duration, Path(tmp) / "timing.mcap", codec, mode)
+            frames = done.result.total_frames
+            size = (Path(tmp) / "timing.mcap").stat().st_size
+            print(f"default-v2, {args.duration:g} s simulated in {wall:.2f} s wall (recorder {args.recorder}): "
+                  f"real-time factor {args.duration / wall:.2f}x (target >= 20x); bench thread CPU {cpu:.2f} s "
+                  f"({args.duration / cpu:.2f}x); load average {os.getloadavg()[0]:.2f}")
+            print(f"frames: {frames} ({frames / args.duration:.0f} per simulated s, {frames / wall:.0f} per wall s "
+                  f"through bus model + virtual buses + codec + recorder); bus load "
+                  f"{100 * done.result.bus_load:.1f} %; recording {size / 1e6:.2f} MB")
         prof = cProfile.Profile()
         prof.enable()
-        _run(args.profile_duration, Path(tmp) / "profile.mcap", codec)
+        _run(args.profile_duration, Path(tmp) / "profile.mcap", codec, mode)
         prof.disable()
     stats = pstats.Stats(prof)
     by_area: dict[str, float] = defaultdict(float)
