@@ -271,3 +271,13 @@ SUITE = tuple(register_scenario(s) for s in (
              description="heavy train (120 t per driven axle) at full demand from 50 m/s, CONTACT's mu(theta) "
                          "(0.30, -0.19 over 400 K), tread pre-heated to 30 K: the peak creepage falls to 1.2 %"),
 ))
+
+#: for fail-safe checks of the plant: the torque is set by the driver, not by the slip controller's search, so
+#: it is steady when a command loss comes and the torque's decay can be read off MotorFeedback
+PART_DEMAND = register_scenario(Scenario(
+    name="part-demand-v1",
+    duration=30.0,
+    events=(DemandEvent(0.0, 0.6), RailEvent(0.0, 0.35, condition="Dry")),
+    description="60 % demand from standstill on dry rail: the torque follows the demand (24 kN m), below the "
+                "adhesion limit, so it is steady (fail-safe checks of the plant)",
+))

@@ -25,7 +25,7 @@ from bench.realtime.remote_server import RemoteServer
 from bench.realtime.run_command import bus_from_args
 from bench.realtime.runner import NodeEvent, run_realtime
 from bench.recording import Recording
-from bench.scenario import DEFAULT_SCENARIO
+from bench.scenario import DEFAULT_SCENARIO, PART_DEMAND
 from bench.summary import load_trace
 from plant.errors import ParameterError
 
@@ -160,15 +160,17 @@ DURATION = 2.8  # s
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory: pytest.TempPathFactory):
-    """One run (the interpreters' start-up is most of the wall time): full demand from standstill; the controller
+    """One run (the interpreters' start-up is most of the wall time): 60 % demand from standstill (part-demand-v1:
+    the torque is the demand's, steady, whatever the slip controller's search does); the controller
     process has faults from a JSON file (30 % of TractionCommand dropped before 0.4 s, nothing sent in
-    [2.1, 2.4): a sender that stops and comes back); it is SIGKILLed at 1.0 s (torque saturated) and a new
+    [2.1, 2.4): a sender that stops and comes back); it is SIGKILLed at 1.0 s (torque at the demand) and a new
     controller process (with the same faults) joins at 1.4 s."""
     tmp = tmp_path_factory.mktemp("realtime-faults")
     faults = (Fault("drop", ("TractionCommand",), probability=0.3, end=DROP_END),
               Fault("stop", start=STOP[0], end=STOP[1]))
     with RemoteServer(log=tmp / "can_remote.log") as server:
         return run_realtime(duration=DURATION, out=tmp / "run.mcap", bus=BusConfig("remote", server.url),
+                            scenario=PART_DEMAND.name,
                             workdir=tmp / "work", seed=2, faults={"controller": faults}, fault_seed=7,
                             events=[NodeEvent(KILL, "controller", "kill"),
                                     NodeEvent(RESTART, "controller", "start")])
