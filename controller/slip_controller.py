@@ -36,13 +36,15 @@ Per controller step (``params.dt``, 5 ms):
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import math
+from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
 
-from .estimator import (MU, SPEED, DitherSlopeState, EstimatorInputs, FilterMatrices, creepage, dither_lag_steps,
-                        dither_slope, dither_slope_init, dither_slope_step, filter_matrices, initial_state, reseed)
+from .estimator import (MU, SPEED, DitherSlopeState, EstimatorInputs, FilterMatrices, clip_scalar, creepage,
+                        dither_lag_steps, dither_slope, dither_slope_init, dither_slope_step, filter_matrices,
+                        initial_state, reseed)
 from .estimator import step as estimator_step
 from .params import SlipControllerParams
 
@@ -125,30 +127,31 @@ def _setpoint_scale(mu: float, params: SlipControllerParams) -> float:
     return max(mu, pk.mu_scale_min) if pk.mu_scaling else 1.0
 
 
-def _ages(state: ControllerState, inputs: ControllerInputs, dt: float) -> dict[str, float | bool]:
-    return {"wheel_age": 0.0 if inputs.wheel_speed is not None else state.wheel_age + dt,
-            "torque_age": 0.0 if inputs.motor_torque is not None else state.torque_age + dt,
-            "radar_age": 0.0 if inputs.ground_speed is not None else state.radar_age + dt,
-            "seen_wheel": state.seen_wheel or inputs.wheel_speed is not None,
-            "seen_radar": state.seen_radar or inputs.ground_speed is not None}
+def _sqrt(x: float) -> float:
+    """``float(numpy.sqrt(x))`` of one float (correctly rounded either way; NaN below 0, as numpy's)."""
+    return math.sqrt(x) if x >= 0.0 else math.nan
 
 
-def _timed_out(state: ControllerState, params: SlipControllerParams) -> bool:
+def _timed_out(wheel_age: float, torque_age: float, radar_age: float, params: SlipControllerParams) -> bool:
     """A sensor silent for longer than its timeout (ages in whole steps: a tolerance of half a step)."""
     prot, tol = params.protection, 0.5 * params.dt
-    return (state.wheel_age > prot.wheel_timeout + tol or state.torque_age > prot.torque_timeout + tol
-            or state.radar_age > prot.radar_timeout + tol)
+    return (wheel_age > prot.wheel_timeout + tol or torque_age > prot.torque_timeout + tol
+            or radar_age > prot.radar_timeout + tol)
 
 
-def _outputs(state: ControllerState, params: SlipControllerParams) -> ControllerOutputs:
+def _outputs(state: ControllerState, params: SlipControllerParams, *,
+             estimates: tuple[float, float, float, float] | None = None) -> ControllerOutputs:
+    """The outputs of ``state``; ``estimates`` = (xi, var(xi), slope, std(slope)) when the caller has them
+    (the same numbers :func:`creepage` and :func:`dither_slope` give for the state)."""
     if state.x is None:
         return ControllerOutputs(torque_request=state.torque, mu=0.0, creepage=0.0, slope=0.0,
                                  setpoint=state.setpoint, mode=state.mode)
-    xi, xi_var = creepage(state.x, state.P, params.model)
-    slope, slope_std = dither_slope(state.slope, params.estimator)
+    if estimates is None:
+        estimates = creepage(state.x, state.P, params.model) + dither_slope(state.slope, params.estimator)
+    xi, xi_var, slope, slope_std = estimates
     return ControllerOutputs(torque_request=state.torque, mu=float(state.x[MU]), creepage=xi,
                              slope=slope, setpoint=state.setpoint, mode=state.mode,
-                             mu_std=float(np.sqrt(state.P[MU, MU])), creepage_std=float(np.sqrt(xi_var)),
+                             mu_std=_sqrt(float(state.P[MU, MU])), creepage_std=_sqrt(xi_var),
                              slope_std=slope_std)
 
 
@@ -159,27 +162,28 @@ def _dither(time: float, params: SlipControllerParams) -> float:
     return params.peak.dither if int(round(time / params.dt)) // half % 2 == 0 else -params.peak.dither
 
 
-def _pi(state: ControllerState, xi: float, speed: float, slope: float, demand: float,
+def _pi(setpoint: float, integrator: float, xi: float, speed: float, slope: float, demand: float,
         params: SlipControllerParams, *, dither: float, xi_high: float) -> tuple[float, float]:
-    """Scheduled PI with conditional integration; returns (torque, integrator) in N m.
+    """Scheduled PI with conditional integration at ``setpoint`` [-] from ``integrator`` [N m]; returns
+    (torque, integrator) in N m.
 
     ``xi_high`` is the creepage plus one standard deviation: while it is below the dithered setpoint's low
     level the integrator rises at least at ``pi.ramp`` (the crawl at low speed, :class:`PIGains`).
     """
     dt = params.dt
     k = params.pi.schedule(params.model, speed, slope)
-    error = state.setpoint * (1.0 + dither) - xi
+    error = setpoint * (1.0 + dither) - xi
     prop = k * params.pi.kp * error
-    integ = state.integrator + k * params.pi.ki * error * dt
-    if xi_high < state.setpoint * (1.0 - params.peak.dither):
-        integ = max(integ, state.integrator + params.pi.ramp * dt)
+    integ = integrator + k * params.pi.ki * error * dt
+    if xi_high < setpoint * (1.0 - params.peak.dither):
+        integ = max(integ, integrator + params.pi.ramp * dt)
     raw = prop + integ
     if raw > demand:
-        integ = min(state.integrator, demand - prop) if error > 0 else integ
+        integ = min(integrator, demand - prop) if error > 0 else integ
     elif raw < 0.0:
-        integ = max(state.integrator, -prop) if error < 0 else integ
-    integ = float(np.clip(integ, 0.0, demand))           # a bounded integrator whatever the gain did
-    return float(np.clip(prop + integ, 0.0, demand)), integ
+        integ = max(integrator, -prop) if error < 0 else integ
+    integ = float(clip_scalar(integ, 0.0, demand))       # a bounded integrator whatever the gain did
+    return float(clip_scalar(prop + integ, 0.0, demand)), integ
 
 
 def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, params: SlipControllerParams) -> float:
@@ -189,7 +193,7 @@ def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, param
         below = setpoint / _setpoint_scale(mu, params) < pk.probe_kappa_max       # up to the prior's bound
         return pk.probe_rate if slope > 0.0 and below else 0.0
     elasticity = slope * setpoint / max(abs(mu), 0.05)
-    return float(np.clip(pk.gain * (elasticity - pk.target_elasticity) * setpoint, -pk.rate, pk.rate))
+    return float(clip_scalar(pk.gain * (elasticity - pk.target_elasticity) * setpoint, -pk.rate, pk.rate))
 
 
 def step(state: ControllerState, inputs: ControllerInputs, params: SlipControllerParams,
@@ -197,61 +201,67 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     """Advance the controller by one step of ``params.dt``.
 
     ``mats`` are the adhesion filter's matrices (:func:`controller.estimator.filter_matrices`), computed here
-    when not given; pass them to save the matrix exponentials on every call.
+    when not given; pass them to save the matrix exponentials on every call. The new state is built once, at
+    the end (no ``dataclasses.replace`` on the way: ~25 us each).
     """
     dt, model, prot, pk = params.dt, params.model, params.protection, params.peak
     mats = mats or filter_matrices(model, params.estimator)
     demand = max(0.0, min(float(inputs.demand) if inputs.demand is not None else state.demand, params.max_torque))
     feedback = float(inputs.motor_torque) if inputs.motor_torque is not None else state.torque_feedback
-    state = replace(state, demand=demand, torque_feedback=feedback, **_ages(state, inputs, dt))
+    wheel_age = 0.0 if inputs.wheel_speed is not None else state.wheel_age + dt
+    torque_age = 0.0 if inputs.motor_torque is not None else state.torque_age + dt
+    radar_age = 0.0 if inputs.ground_speed is not None else state.radar_age + dt
+    seen_wheel = state.seen_wheel or inputs.wheel_speed is not None
+    seen_radar = state.seen_radar or inputs.ground_speed is not None
+    mode, torque, integ, slope_state = state.mode, state.torque, state.integrator, state.slope
 
     if state.x is None:                                   # INIT: wait for wheel speed and ground speed
-        if not (state.seen_wheel and state.seen_radar and inputs.wheel_speed is not None
-                and inputs.ground_speed is not None):
-            state = replace(state, time=state.time + dt, torque=0.0)
+        if not (seen_wheel and seen_radar and inputs.wheel_speed is not None and inputs.ground_speed is not None):
+            state = ControllerState(mode=mode, time=state.time + dt, slope=slope_state, setpoint=state.setpoint,
+                                    kappa=state.kappa, integrator=integ, torque=0.0, torque_feedback=feedback,
+                                    demand=demand, creepage=state.creepage, wheel_age=wheel_age, torque_age=torque_age,
+                                    radar_age=radar_age, seen_wheel=seen_wheel, seen_radar=seen_radar)
             return state, _outputs(state, params)
         x, p = initial_state(model, params.estimator, omega=inputs.wheel_speed, speed=inputs.ground_speed)
-        xi0, _ = creepage(x, p, model)
-        lag = dither_lag_steps(pk.dither_period, dt)
-        state = replace(state, x=x, P=p, slope=dither_slope_init(lag), mode=Mode.ADHESION)
+        slope_state, mode = dither_slope_init(dither_lag_steps(pk.dither_period, dt)), Mode.ADHESION
     else:
         x, p = state.x, state.P
-        if state.mode == Mode.SENSOR_TIMEOUT and not _timed_out(state, params):   # clean restart (docstring)
-            x, p = reseed(x, p, model, params.estimator, torque=feedback)
-            lag = dither_lag_steps(pk.dither_period, dt)
-            state = replace(state, slope=dither_slope_init(lag), torque=min(state.torque, max(feedback, 0.0)),
-                            integrator=0.0)
+        if mode == Mode.SENSOR_TIMEOUT and not _timed_out(wheel_age, torque_age, radar_age, params):
+            x, p = reseed(x, p, model, params.estimator, torque=feedback)        # clean restart (docstring)
+            slope_state = dither_slope_init(dither_lag_steps(pk.dither_period, dt))
+            torque, integ = min(torque, max(feedback, 0.0)), 0.0
         x, p = estimator_step(x, p, EstimatorInputs(torque=feedback, omega=inputs.wheel_speed,
                                                     speed=inputs.ground_speed), mats, model, params.estimator)
-        state = replace(state, x=x, P=p)
+    last_torque = torque                                  # the rate limit's reference (after a restart)
 
-    xi, xi_var = creepage(state.x, state.P, model)
-    xi_low = xi - prot.confidence * float(np.sqrt(xi_var))      # mode decisions on a lower confidence bound
-    mu, mu_var, speed = float(state.x[MU]), float(state.P[MU, MU]), float(state.x[SPEED])
+    xi, xi_var = creepage(x, p, model)
+    xi_std = _sqrt(xi_var)
+    xi_low = xi - prot.confidence * xi_std                # mode decisions on a lower confidence bound
+    mu, speed = float(x[MU]), float(x[SPEED])
     external = inputs.setpoint is not None
     # the slope sums run through torque saturation at the demand: the instrument (the dither) stays
     # exogenous and the (xi, mu) pairs stay on the creep curve, only the excitation is weaker; resetting the
     # ring on every saturated step left the estimate frozen at a stale value that kept moving the setpoint
-    tracking = state.mode == Mode.PEAK_SEEKING
+    tracking = mode == Mode.PEAK_SEEKING
     z = 0.0 if external else state.setpoint * _dither(state.time - dt, params)  # last step's dither
-    slope_state = dither_slope_step(state.slope, z, xi, mu, params.estimator, active=tracking)
+    slope_state = dither_slope_step(slope_state, z, xi, mu, params.estimator, active=tracking)
     s_hat, s_std = dither_slope(slope_state, params.estimator)
     est = params.estimator
-    s_sched = float(np.clip(s_hat - s_std, 0.0, est.slope_limit))  # gains on a lower bound of the slope
+    s_sched = float(clip_scalar(s_hat - s_std, 0.0, est.slope_limit))  # gains on a lower bound of the slope
     rising = xi > state.creepage
-    state = replace(state, slope=slope_state)
 
-    timed_out = _timed_out(state, params)
-    mode, torque, integ, kappa = state.mode, state.torque, state.integrator, state.kappa
+    timed_out = _timed_out(wheel_age, torque_age, radar_age, params)
+    kappa = state.kappa
     scale = _setpoint_scale(mu, params)
     if external:
-        sp = float(np.clip(inputs.setpoint, pk.setpoint_min, pk.setpoint_max))
+        sp = float(clip_scalar(float(inputs.setpoint), pk.setpoint_min, pk.setpoint_max))
     else:
-        sp = float(np.clip(kappa * scale, pk.setpoint_min, pk.setpoint_max))
+        sp = float(clip_scalar(kappa * scale, pk.setpoint_min, pk.setpoint_max))
     adhesion_torque = max(mu, 0.0) * model.adhesion_torque_per_mu
     macro = xi_low > max(prot.macro_slip_ratio * sp, sp + prot.macro_slip_margin) or (
         rising and xi > sp and s_hat < -prot.falling_slope * max(mu, 0.05) / sp and s_hat < -s_std)
 
+    estimates = (xi, xi_var, s_hat, s_std)
     if timed_out:
         mode = Mode.SENSOR_TIMEOUT
         torque = max(0.0, torque - prot.timeout_ramp * dt)
@@ -259,7 +269,8 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
         mode = Mode.ADHESION
     elif macro and mode in (Mode.ADHESION, Mode.PEAK_SEEKING):
         mode = Mode.MACRO_SLIP_RECOVERY
-        state = replace(state, slope=dither_slope_init(state.slope.history.shape[0]))  # a new curve
+        slope_state = dither_slope_init(slope_state.history.shape[0])  # a new curve
+        estimates = (xi, xi_var) + dither_slope(slope_state, params.estimator)
         kappa = max(pk.setpoint_min / scale, min(kappa, sp / scale) * prot.recovery_backoff)
         sp = max(pk.setpoint_min, sp * prot.recovery_backoff)
     if mode == Mode.MACRO_SLIP_RECOVERY:
@@ -275,19 +286,20 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
             k = params.pi.schedule(model, speed, s_sched)
             integ = torque - k * params.pi.kp * (sp - xi)
     if mode == Mode.PEAK_SEEKING:
-        torque, integ = _pi(replace(state, setpoint=sp, integrator=integ), xi, speed, s_sched, demand, params,
-                            dither=0.0 if external else _dither(state.time, params),
-                            xi_high=xi + float(np.sqrt(xi_var)))
+        torque, integ = _pi(sp, integ, xi, speed, s_sched, demand, params,
+                            dither=0.0 if external else _dither(state.time, params), xi_high=xi + xi_std)
         if not external:
-            sp = float(np.clip(sp + _peak_rate(mu, s_hat, s_std, sp, params) * dt, pk.setpoint_min,
-                               pk.setpoint_max))
+            sp = float(clip_scalar(sp + _peak_rate(mu, s_hat, s_std, sp, params) * dt, pk.setpoint_min,
+                                   pk.setpoint_max))
             kappa = sp / scale
         if torque >= demand and xi < pk.engage_ratio * sp:
             mode = Mode.ADHESION
-    torque = float(np.clip(min(torque, state.torque + prot.torque_rate * dt), 0.0, demand))
-    state = replace(state, mode=mode, setpoint=sp, kappa=kappa, torque=torque, integrator=integ, creepage=xi,
-                    time=state.time + dt)
-    return state, _outputs(state, params)
+    torque = float(clip_scalar(min(torque, last_torque + prot.torque_rate * dt), 0.0, demand))
+    state = ControllerState(mode=mode, time=state.time + dt, x=x, P=p, slope=slope_state, setpoint=sp,
+                            kappa=kappa, integrator=integ, torque=torque, torque_feedback=feedback, demand=demand,
+                            creepage=xi, wheel_age=wheel_age, torque_age=torque_age, radar_age=radar_age,
+                            seen_wheel=seen_wheel, seen_radar=seen_radar)
+    return state, _outputs(state, params, estimates=estimates)
 
 
 class SlipController:
