@@ -14,7 +14,7 @@ Example::
                             config=SearchConfig(budget=12, seed=1), duration=10.0)
     write_report(result, "tune")
 """
-from .evaluate import EvalTask, ScenarioScore, evaluate, interim_metrics
+from .evaluate import EvalTask, ScenarioScore, evaluate, score_recording
 from .executor import DaskExecutor, Executor, LocalExecutor, make_executor
 from .report import write_report
 from .search import Candidate, Objective, SearchConfig, TuneResult, latin_hypercube, run_search
@@ -22,4 +22,4 @@ from .space import DEFAULT_SPACE, Dimension, SearchSpace
 
 __all__ = ["DEFAULT_SPACE", "Candidate", "DaskExecutor", "Dimension", "EvalTask", "Executor", "LocalExecutor",
            "Objective", "ScenarioScore", "SearchConfig", "SearchSpace", "TuneResult", "evaluate",
-           "interim_metrics", "latin_hypercube", "make_executor", "run_search", "write_report"]
+           "latin_hypercube", "make_executor", "run_search", "score_recording", "write_report"]

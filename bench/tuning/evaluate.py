@@ -7,9 +7,15 @@ calibrated for the scenario's vehicle (the same defaults ``bench run --controlle
 scenario in lockstep with that controller on the bus (:mod:`bench.baselines`), reads the MCAP recording
 back and scores it.
 
-The scores come from :mod:`bench.metrics` when that module is present; until then (and as a fallback) from
-:func:`interim_metrics` below -- INTERIM, a small stand-in over :func:`bench.summary.load_trace`, to be
-replaced by ``bench.metrics`` once it exists.
+The scores are :mod:`bench.metrics`' (:func:`bench.metrics.metrics_from_recording`), the figures ``bench
+compare`` and ``bench run`` print for the same recording; :class:`ScenarioScore` keeps the four the
+objective uses under the sweep's own short names. They replace an interim scorer of the same four figures;
+the definitions differ slightly, and so do the numbers (measured on 2-25 s lockstep runs of dry-start-v1,
+wet-to-dry-v1 and adhesion-patch-v1): utilisation is CreepForce / (PeakMu N) with N from the recording's
+``drive`` metadata, was TrueMu / PeakMu (TrueMu is F/N, quantised and clipped to [0, 1]; within 0.06 %);
+MuEstimate and the radar speed are held at the truth times, were interpolated (mu RMS within 10 %); a spell
+lasts its samples x the median period, was the sum of the sample intervals (within one sample); the mean
+force is identical.
 """
 from __future__ import annotations
 
@@ -17,16 +23,10 @@ import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from plant.errors import BenchError
 
+from ..metrics import MetricsResult, metrics_from_recording
 from .space import with_values
-
-#: the vehicle counts as moving above this radar speed [m/s] (mu error is scored only then)
-MOVING_SPEED = 1.0
-#: a wheel spin-up spell: true creepage beyond this multiple of the true peak creepage
-SPIN_FACTOR = 3.0
 
 
 @dataclass(frozen=True)
@@ -36,10 +36,12 @@ class ScenarioScore:
     Attributes
     ----------
     scenario : scenario name
-    utilisation : mean TrueMu / PeakMu over the run [-]
-    mean_force : mean tractive force (PlantTruth.CreepForce) [N]
-    mu_rms : RMS of MuEstimate - TrueMu while moving [-] (None if never moving)
+    utilisation : mean of CreepForce / (PeakMu N) over the run [-] (``MetricsResult.utilisation``)
+    mean_force : mean tractive force, PlantTruth.CreepForce [N] (``MetricsResult.mean_tractive_force_N``)
+    mu_rms : RMS of MuEstimate - TrueMu once moving (ground speed > 1 m/s) [-], None if never moving or no
+        estimate was sent (``MetricsResult.mu_rms_error``)
     spin_spell : longest spell with true creepage > 3 x the true peak creepage [s]
+        (``MetricsResult.longest_spin_s``)
     wall_s : wall time of the run [s] (not compared: equal scores are equal whatever the machine)
     """
 
@@ -128,50 +130,16 @@ def evaluate(task: EvalTask) -> ScenarioScore:
 
 
 def score_recording(path: str | os.PathLike[str], *, scenario: str) -> ScenarioScore:
-    """Score a recording (INTERIM: :func:`interim_metrics` until bench.metrics lands)."""
-    return interim_metrics(path, scenario=scenario)
+    """Score the MCAP recording ``path`` of a run of ``scenario`` with :func:`bench.metrics.metrics_from_recording`
+    (axle normal load from the recording's ``drive`` metadata, the default :class:`bench.metrics.MetricsOptions`:
+    moving above 1 m/s, spin-up beyond 3 x the optimum)."""
+    return score_from_metrics(metrics_from_recording(path), scenario=scenario)
 
 
-def _spell(t: np.ndarray, flag: np.ndarray) -> float:
-    """Longest contiguous stretch of ``flag`` [s] on sample times ``t`` (each sample lasts until the next)."""
-    if t.size < 2 or not np.any(flag):
-        return 0.0
-    dt = np.append(np.diff(t), np.diff(t)[-1])
-    best = run = 0.0
-    for on, d in zip(flag, dt):
-        run = run + d if on else 0.0
-        best = max(best, run)
-    return float(best)
-
-
-def interim_metrics(path: str | os.PathLike[str], *, scenario: str) -> ScenarioScore:
-    """INTERIM scoring (replaced by bench.metrics once it exists) from the decoded channels of a recording.
-
-    On the PlantTruth times (10 ms): utilisation TrueMu / PeakMu where PeakMu > 1e-3, mean CreepForce, RMS of
-    the controller's MuEstimate (AdhesionEstimate, interpolated) minus TrueMu while the radar speed exceeds
-    1 m/s, longest spell of TrueCreepage > 3 PeakCreepage (PlantTruthPeak interpolated).
-    """
-    from ..summary import load_trace
-
-    tr = load_trace(path, messages=("PlantTruth", "PlantTruthPeak", "AdhesionEstimate", "VehicleSpeed"))
-    truth, peak = tr.get("PlantTruth"), tr.get("PlantTruthPeak")
-    if truth is None or peak is None or truth["t"].size < 2 or peak["t"].size < 2:
-        raise BenchError(f"{path}: expected PlantTruth and PlantTruthPeak frames to score the run")
-    t = truth["t"]
-    peak_mu = np.interp(t, peak["t"], peak["PeakMu"])
-    peak_xi = np.interp(t, peak["t"], peak["PeakCreepage"])
-    valid = peak_mu > 1e-3
-    util = float(np.mean(truth["TrueMu"][valid] / peak_mu[valid])) if np.any(valid) else 0.0
-    spin = _spell(t, (peak_xi > 0) & (truth["TrueCreepage"] > SPIN_FACTOR * peak_xi))
-    mu_rms = None
-    est, vs = tr.get("AdhesionEstimate"), tr.get("VehicleSpeed")
-    if est is not None and vs is not None and est["t"].size > 1 and vs["t"].size > 1:
-        moving = np.interp(t, vs["t"], vs["GroundSpeed"]) > MOVING_SPEED
-        if np.any(moving):
-            err = np.interp(t, est["t"], est["MuEstimate"])[moving] - truth["TrueMu"][moving]
-            mu_rms = float(np.sqrt(np.mean(err ** 2)))
-    return ScenarioScore(scenario=scenario, utilisation=util, mean_force=float(np.mean(truth["CreepForce"])),
-                         mu_rms=mu_rms, spin_spell=spin)
+def score_from_metrics(m: MetricsResult, *, scenario: str) -> ScenarioScore:
+    """The objective's figures of a :class:`bench.metrics.MetricsResult` of a run of ``scenario``."""
+    return ScenarioScore(scenario=scenario, utilisation=m.utilisation, mean_force=m.mean_tractive_force_N,
+                         mu_rms=m.mu_rms_error, spin_spell=m.longest_spin_s)
 
 
 def calibrated_base(scenario_name: str):

@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from bench.tuning import DaskExecutor, EvalTask, LocalExecutor, evaluate
-from bench.tuning.evaluate import BENCH_DEFAULT, interim_metrics
+from bench.metrics import metrics_from_recording
+from bench.tuning.evaluate import BENCH_DEFAULT, score_recording
 from plant.errors import BenchError, ParameterError
 
 
@@ -64,7 +65,11 @@ def test_kept_recording_scores_the_same_when_read_again(tmp_path: Path) -> None:
                     seed=3, workdir=str(tmp_path), keep=True)
     score = evaluate(task)
     assert task.path.exists()
-    assert interim_metrics(task.path, scenario="dry-start-v1") == score
+    assert score_recording(task.path, scenario="dry-start-v1") == score
+    # the sweep scores a run exactly as bench compare / bench run report it (one implementation)
+    m = metrics_from_recording(task.path)
+    assert (score.utilisation, score.mean_force, score.mu_rms, score.spin_spell) == (
+        m.utilisation, m.mean_tractive_force_N, m.mu_rms_error, m.longest_spin_s)
 
 
 def test_local_executor_refuses_zero_workers() -> None:
