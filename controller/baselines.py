@@ -12,7 +12,12 @@ for missing frames) for their creepage measurement and their adhesion estimate, 
 ``creep-speed``
     Drive speed = train speed + a fixed fraction of the nominal slip speed at the adhesion peak: a wheel-speed
     reference ``omega_ref = (v + k v_slip_peak) / R`` (``v`` the filter's ground speed) and a PI on the wheel
-    speed. The slip *speed* is fixed, so the creepage it implies falls as 1/v.
+    speed. The slip *speed* is fixed, so the creepage it implies falls as 1/v. Its figures depend on how
+    true the filter's ground speed is: the 4-state filter before the running resistance was modelled ran
+    0.04-0.15 m/s ahead of the train at 20-55 m/s, so this loop held a TRUE slip of 0.28-0.39 m/s instead of
+    0.24 (seed 0: dry-start-v1 0.971, high-speed-v2 0.836 of the oracle); the calibrated filter is unbiased
+    and the true slip is the 0.24 m/s asked for (0.20-0.31 in 5 s windows; 0.914, 0.720): the drop is the
+    strategy's, not a fault.
 ``oracle``
     The constant-creepage loop with its set point at the TRUE peak creepage of the plant, taken from the
     bench-only ``PlantTruthPeak.PeakCreepage`` (:meth:`OracleController.observe_truth_peak`), acting on the
