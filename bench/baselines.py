@@ -52,19 +52,33 @@ def calibrated_params(name: str, drive: DriveParams) -> Any:
     return replace(p, estimator=calibrated_estimator(p.estimator, drive))
 
 
-def load_controller_params(name: str, path: str | os.PathLike[str]) -> Any:
-    """Parameters of controller ``name`` from a JSON file (missing keys: defaults; unknown keys raise)."""
+def _overlay(base: dict[str, Any], given: dict[str, Any]) -> dict[str, Any]:
+    """``base`` with the values of ``given`` put in, nested dicts merged key by key (unknown keys are kept, so
+    that building the parameters refuses them by name)."""
+    out = dict(base)
+    for key, value in given.items():
+        out[key] = _overlay(base[key], value) if isinstance(value, dict) and isinstance(base.get(key), dict) \
+            else value
+    return out
+
+
+def load_controller_params(name: str, path: str | os.PathLike[str], drive: DriveParams | None = None) -> Any:
+    """Parameters of controller ``name`` from a JSON file; unknown keys raise. Missing keys take the values
+    calibrated for ``drive`` (its nominal model, vehicle noise, torque limit) when it is given, else the plain
+    defaults -- so a partial file (say, only ``{"pi": {"kp": 30}}``) keeps the run's vehicle."""
     try:
         with open(path) as f:
             data = json.load(f)
     except json.JSONDecodeError as err:
         raise ParameterError(f"--controller-params {os.fspath(path)}: not valid JSON ({err})") from err
+    if drive is not None and isinstance(data, dict):
+        data = _overlay(params_json(calibrated_params(name, drive)), data)
     return get_controller(name).params_from(data)
 
 
 def controller_params(name: str, drive: DriveParams, path: str | os.PathLike[str] | None = None) -> Any:
-    """The parameters a run uses: from ``path`` when given, else calibrated for ``drive``."""
-    return calibrated_params(name, drive) if path is None else load_controller_params(name, path)
+    """The parameters a run uses: calibrated for ``drive``, overlaid with the file at ``path`` when given."""
+    return calibrated_params(name, drive) if path is None else load_controller_params(name, path, drive)
 
 
 def controller_node(name: str, drive: DriveParams, *, codec: Codec, params: Any = None) -> ControllerNode:

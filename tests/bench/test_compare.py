@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.baselines import calibrated_params, controller_node
+from bench.baselines import calibrated_params, controller_node, controller_params
 from bench.cli import main
 from bench.codec import Codec
 from bench.commands.compare import COMPARED, HIGH_SPEED, KEYS, ORACLE_TOLERANCE, comparison, oracle_excess, targets
@@ -14,6 +14,7 @@ from bench.lockstep import LockstepBench
 from bench.scenario import get_scenario
 from controller.baselines import get_controller, list_controllers
 from controller.slip_controller import ControllerInputs
+from plant.errors import ParameterError
 
 TRUTH = {"PlantTruth", "PlantTruthPeak"}
 
@@ -96,6 +97,21 @@ def test_controllers_are_calibrated_for_the_scenario_vehicle() -> None:
         p = calibrated_params(name, climb)
         assert p.model.vehicle_mass == climb.mass and p.max_torque == climb.max_torque
         assert p.model.axle_load == 2 * climb.wheel_load
+
+
+def test_a_partial_params_file_keeps_the_scenario_vehicle(tmp_path: Path) -> None:
+    """Only the given keys change: the rest stays calibrated for the run's vehicle, not the plain defaults."""
+    drive = get_scenario("long-climb-v1").drive
+    path = tmp_path / "partial.json"
+    path.write_text(json.dumps({"pi": {"kp": 30.0}}))
+    loaded = controller_params("peak-seeking", drive, path)
+    calibrated = calibrated_params("peak-seeking", drive)
+    assert loaded.pi.kp == 30.0 != calibrated.pi.kp
+    assert loaded.model == calibrated.model and loaded.model.vehicle_mass == drive.mass
+    assert loaded.estimator == calibrated.estimator and loaded.max_torque == calibrated.max_torque
+    path.write_text(json.dumps({"pi": {"kq": 30.0}}))
+    with pytest.raises(ParameterError, match="kq"):
+        controller_params("peak-seeking", drive, path)
 
 
 def test_comparison_ratios_and_targets() -> None:
