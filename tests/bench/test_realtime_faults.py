@@ -176,9 +176,13 @@ def run(tmp_path_factory: pytest.TempPathFactory):
                                     NodeEvent(RESTART, "controller", "start")])
 
 
-def _loss_after(losses, t: float):
-    """The command loss whose last command is the last one at or before ``t`` (+ delivery allowance)."""
-    before = [loss for loss in losses if loss.last_command <= t + TRANSPORT]
+def _loss_after(run, losses, t: float):
+    """The command loss whose last command is the last one at or before ``t``, plus the delivery allowance and the
+    recorder's worst lateness in this run (its arrival stamp of a command sent just before ``t`` may be that
+    late: seen once in a full-suite run, a kill at 1.0005 s whose last command was stamped after 1.0025 s)."""
+    slack = 2 * CYCLE + TRANSPORT + _lateness(run)[1]  # symmetric with the lower bound below; the next loss
+    # of the run is hundreds of ms away, so the window cannot pick a wrong one
+    before = [loss for loss in losses if loss.last_command <= t + slack]
     assert before, losses
     loss = before[-1]
     assert t - 2 * CYCLE - TRANSPORT <= loss.last_command, (t, loss)
@@ -194,7 +198,7 @@ def _command_times(run) -> np.ndarray:
 def test_a_killed_controller_puts_the_plant_in_its_safe_state_within_3_cycles(run):
     killed_at, started_at = (record.done for record in run.events)
     assert run.killed == ("controller",) and abs(killed_at - KILL) < 0.05
-    loss = _loss_after(_losses(run.recording), killed_at)
+    loss = _loss_after(run, _losses(run.recording), killed_at)
     # the last command came from the process before it died; nothing came until the new one started
     assert loss.next_command >= started_at
     _assert_safe_state(run, loss)
@@ -203,7 +207,7 @@ def test_a_killed_controller_puts_the_plant_in_its_safe_state_within_3_cycles(ru
 @pytest.mark.realtime
 def test_a_new_controller_process_brings_traction_back(run):
     _, started_at = (record.done for record in run.events)
-    loss = _loss_after(_losses(run.recording), KILL)
+    loss = _loss_after(run, _losses(run.recording), KILL)
     fresh = run.nodes["controller#2"]
     assert fresh.jitter.cycles > 0 and fresh.sent[IDS["TractionCommand"]] > 0
     # everything the new process sent reached the recorder (TCP): every command after the gap is its own
@@ -238,7 +242,7 @@ def test_faults_applied_in_the_controller_process(run):
 @pytest.mark.realtime
 def test_the_plant_reacts_to_a_stopped_sender_and_recovers(run):
     losses = _losses(run.recording)
-    loss = _assert_safe_state(run, _loss_after(losses, STOP[0]))
+    loss = _assert_safe_state(run, _loss_after(run, losses, STOP[0]))
     assert STOP[1] - 2 * TRANSPORT <= loss.next_command <= STOP[1] + CYCLE + TRANSPORT
     # the same controller process goes on: the plant is back to Running at once, traction quickly
     assert loss.resumed - loss.next_command <= 2 * CYCLE + 0.010 + 2 * TRANSPORT
