@@ -43,14 +43,16 @@ def parse_list(text: str, *, name: str = "list") -> np.ndarray:
 
 
 def parse_key_values(items: list[str] | None, *, name: str = "--param") -> dict[str, float]:
-    """``["k=v", ...]`` as a dict of floats; refuses items without ``=`` and non-numeric values."""
+    """``["k=v", ...]`` as a dict of floats (a key given twice: the last wins); refuses items without ``=`` or
+    key and non-numeric values."""
     out: dict[str, float] = {}
     for item in items or []:
         key, sep, value = item.partition("=")
+        key = key.strip()
         if not sep or not key:
             raise ParameterError(f"{name}: expected KEY=VALUE, got {item!r}")
         try:
-            out[key.strip()] = float(value)
+            out[key] = float(value)
         except ValueError as err:
             raise ParameterError(f"{name} {key}: expected a number, got {value!r}") from err
     return out

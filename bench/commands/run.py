@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 from plant.errors import ParameterError
 
 from ..dbc import add_dbc_option
+from ..options import parse_key_values
 from ..scenario import DEFAULT_SCENARIO, get_scenario, list_scenarios
 
 if TYPE_CHECKING:
@@ -56,23 +57,8 @@ def add_subparser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def parse_params(items: list[str]) -> dict[str, float]:
-    """``--param KEY=VALUE`` strings as a dict of floats (a key given twice: the last wins)."""
-    out: dict[str, float] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise ParameterError(f"--param: expected KEY=VALUE, got {item!r}")
-        try:
-            out[key] = float(value)
-        except ValueError:
-            raise ParameterError(f"--param {key}: expected a number, got {value!r}") from None
-    return out
-
-
 def run(args: argparse.Namespace) -> int:
-    params = parse_params(getattr(args, "param", []) or [])
+    params = parse_key_values(getattr(args, "param", None))
     if args.realtime and params:
         raise ParameterError("--param: creep-law parameters are applied in the lockstep mode only "
                              "(run without --realtime)")

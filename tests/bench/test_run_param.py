@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bench.cli import main
-from bench.commands.run import parse_params
+from bench.options import parse_key_values
 from bench.diagnose.effects import Model, SLOPE, THERMAL
 from bench.diagnose.fit import FitResult
 from bench.diagnose.report import run_line
@@ -91,6 +91,6 @@ def test_parse_params_reads_back_what_diagnose_writes(values: dict[str, float]) 
     values = {k: (-v if k == "dmu" else v) for k, v in values.items()}
     argv = shlex.split(run_line(_fit("she-thermal-v1", values)))
     items = [argv[i + 1] for i, a in enumerate(argv) if a == "--param"]
-    parsed = parse_params(items)
+    parsed = parse_key_values(items)
     assert list(parsed) == list(values)
     assert all(parsed[k] == pytest.approx(v, rel=1e-3) for k, v in values.items())   # printed with 4 digits
