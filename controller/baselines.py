@@ -43,7 +43,7 @@ import numpy as np
 
 from plant.errors import ParameterError, check_positive, check_range
 
-from .creep_pi import CreepPIParams, CreepPIState, creep_pi_step
+from .creep_pi import CreepPIParams, CreepPIState, creep_pi_step, tracking_pi
 from .estimator import (MU, OMEGA, SPEED, EstimatorInputs, FilterMatrices, creepage, filter_matrices,
                         initial_state)
 from .estimator import step as estimator_step
@@ -181,12 +181,8 @@ def wheel_speed_loop(state: BaselineState, xi: float, omega: float, v: float, li
     """PI on the wheel speed toward ``(v + k v_slip_peak)/R``, anti-windup by tracking the limit."""
     r = params.model.wheel_radius
     slip = params.fraction * params.slip_speed_peak
-    error = (v + slip) / r - omega
-    integral = state.integrator + params.ki * error * params.dt
-    raw = params.kp * error + integral
-    torque = min(max(raw, 0.0), limit)
-    if torque != raw:
-        integral = torque - params.kp * error
+    torque, integral = tracking_pi(state.integrator, (v + slip) / r - omega, kp=params.kp, ki=params.ki,
+                                   dt=params.dt, limit=limit)
     return torque, integral, slip / max(abs(v), params.model.v_reg)
 
 

@@ -88,14 +88,21 @@ def creep_pi_step(state: CreepPIState, *, creepage: float, demand_torque: float,
     (CreepPIState, float)
         The new state and the torque request in ``[0, demand_torque]`` [N m].
     """
-    limit = max(0.0, demand_torque)
-    error = params.setpoint - creepage
-    integral = state.integral + params.ki * error * dt
-    raw = params.kp * error + integral
+    torque, integral = tracking_pi(state.integral, params.setpoint - creepage, kp=params.kp, ki=params.ki,
+                                   dt=dt, limit=max(0.0, demand_torque))
+    return CreepPIState(integral), torque
+
+
+def tracking_pi(integral: float, error: float, *, kp: float, ki: float, dt: float, limit: float
+                ) -> tuple[float, float]:
+    """PI output clipped to ``[0, limit]``, anti-windup by tracking: a saturated output resets the
+    integrator to ``output - kp error``. Returns (output, integrator) in the units of ``limit``."""
+    integral = integral + ki * error * dt
+    raw = kp * error + integral
     torque = min(max(raw, 0.0), limit)
     if torque != raw:  # saturated: track the limit (anti-windup)
-        integral = torque - params.kp * error
-    return CreepPIState(integral), torque
+        integral = torque - kp * error
+    return torque, integral
 
 
 def force_balance_mu(motor_torque: float, angular_acceleration: float, *, wheel_radius: float,
