@@ -100,16 +100,6 @@ class BusModel:
         heapq.heappush(self._pending, (frame.arbitration_id, self._seq, int(now_ns), frame, sender))
         self._seq += 1
 
-    @property
-    def idle(self) -> bool:
-        """True when nothing is in flight and nothing is queued."""
-        return self._current is None and not self._pending
-
-    @property
-    def pending(self) -> int:
-        """Frames waiting for the bus."""
-        return len(self._pending)
-
     def next_event_ns(self) -> int | None:
         """When the model next needs attention [ns]: the end of the frame in flight, else the end of the last
         intermission if frames are waiting, else None."""
@@ -141,10 +131,6 @@ class BusModel:
         self.frames[ident] += 1
         self._current = Transmission(frame, sender, queued, start, end, bits)
         return self._current
-
-    def free_at_ns(self) -> int:
-        """Earliest time the next frame may start [ns] (after the intermission of the last one)."""
-        return self._free_ns
 
     def load(self, duration_ns: int) -> float:
         """Fraction of ``duration_ns`` the bus was busy."""

@@ -23,11 +23,6 @@ def to_ns(seconds: float) -> int:
     return int(round(float(seconds) * NS_PER_S))
 
 
-def to_s(ns: int) -> float:
-    """Integer nanoseconds -> float seconds."""
-    return ns / NS_PER_S
-
-
 class SimClock:
     """A monotone simulated clock in integer nanoseconds, starting at ``start_ns``.
 

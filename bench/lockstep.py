@@ -145,7 +145,7 @@ class LockstepBench:
                         due[i] = d
                         if d is not None:
                             heapq.heappush(heap, (d, i))
-        lat = tx.end_ns - tx.queued_ns
+        lat = tx.latency_ns
         ident = frame.arbitration_id
         if lat > self._latency.get(ident, -1):
             self._latency[ident] = lat

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Callable, Iterable, Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import can
 
@@ -268,14 +268,3 @@ class Node:
     def finish(self) -> None:
         """Hook: the run is over (the recorder closes its file)."""
 
-
-def frames_by_name(codec: Codec, frames: Iterable[can.Message]) -> Counter[str]:
-    """Count frames per message name (unknown IDs as hex)."""
-    db = codec.database
-    out: Counter[str] = Counter()
-    for f in frames:
-        try:
-            out[db.get_message_by_frame_id(f.arbitration_id).name] += 1
-        except KeyError:
-            out[hex(f.arbitration_id)] += 1
-    return out
