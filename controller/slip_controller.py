@@ -111,8 +111,6 @@ class ControllerState:
     wheel_age: float = 0.0
     torque_age: float = 0.0
     radar_age: float = 0.0
-    seen_wheel: bool = False
-    seen_radar: bool = False
 
 
 def initial_controller_state(params: SlipControllerParams) -> ControllerState:
@@ -211,16 +209,14 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     wheel_age = 0.0 if inputs.wheel_speed is not None else state.wheel_age + dt
     torque_age = 0.0 if inputs.motor_torque is not None else state.torque_age + dt
     radar_age = 0.0 if inputs.ground_speed is not None else state.radar_age + dt
-    seen_wheel = state.seen_wheel or inputs.wheel_speed is not None
-    seen_radar = state.seen_radar or inputs.ground_speed is not None
     mode, torque, integ, slope_state = state.mode, state.torque, state.integrator, state.slope
 
     if state.x is None:                                   # INIT: wait for wheel speed and ground speed
-        if not (seen_wheel and seen_radar and inputs.wheel_speed is not None and inputs.ground_speed is not None):
+        if inputs.wheel_speed is None or inputs.ground_speed is None:
             state = ControllerState(mode=mode, time=state.time + dt, slope=slope_state, setpoint=state.setpoint,
                                     kappa=state.kappa, integrator=integ, torque=0.0, torque_feedback=feedback,
                                     demand=demand, creepage=state.creepage, wheel_age=wheel_age, torque_age=torque_age,
-                                    radar_age=radar_age, seen_wheel=seen_wheel, seen_radar=seen_radar)
+                                    radar_age=radar_age)
             return state, _outputs(state, params)
         x, p = initial_state(model, params.estimator, omega=inputs.wheel_speed, speed=inputs.ground_speed)
         slope_state, mode = dither_slope_init(dither_lag_steps(pk.dither_period, dt)), Mode.ADHESION
@@ -297,8 +293,7 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     torque = float(clip_scalar(min(torque, last_torque + prot.torque_rate * dt), 0.0, demand))
     state = ControllerState(mode=mode, time=state.time + dt, x=x, P=p, slope=slope_state, setpoint=sp,
                             kappa=kappa, integrator=integ, torque=torque, torque_feedback=feedback, demand=demand,
-                            creepage=xi, wheel_age=wheel_age, torque_age=torque_age, radar_age=radar_age,
-                            seen_wheel=seen_wheel, seen_radar=seen_radar)
+                            creepage=xi, wheel_age=wheel_age, torque_age=torque_age, radar_age=radar_age)
     return state, _outputs(state, params, estimates=estimates)
 
 
