@@ -323,15 +323,9 @@ class Codec:
         FrameError
             The frame's length differs from the DBC's DLC, or its bytes do not decode.
         """
-        spec = self._by_id.get(frame_id)
-        if spec is None:
-            raise UnknownFrameError(f"frame 0x{frame_id:X}: unknown arbitration ID")
+        spec = self._received_spec(frame_id, data)
         message = spec.message
-        if len(data) != message.length:
-            raise FrameError(f"{message.name} (0x{frame_id:X}): expected {message.length} data bytes, "
-                             f"got {len(data)}")
-        data = bytes(data)
-        values, crc_ok = self._decoded(spec, data)
+        values, crc_ok = self._decoded(spec, bytes(data))
         return DecodedFrame(name=message.name, frame_id=frame_id,
                             signals={k: v for k, v in values.items() if k not in _E2E_SET},
                             counter=int(values["Counter"]), crc=int(values["CRC"]), crc_ok=crc_ok,
@@ -343,13 +337,17 @@ class Codec:
 
         Raises :class:`UnknownFrameError` / :class:`FrameError` like :meth:`decode_data`.
         """
+        return dict(self._decoded(self._received_spec(frame_id, data), bytes(data))[0])
+
+    def _received_spec(self, frame_id: int, data: bytes | bytearray) -> _Spec:
+        """The spec of received frame ``frame_id``, whose ``data`` must have the DBC's length."""
         spec = self._by_id.get(frame_id)
         if spec is None:
             raise UnknownFrameError(f"frame 0x{frame_id:X}: unknown arbitration ID")
         if len(data) != spec.message.length:
             raise FrameError(f"{spec.message.name} (0x{frame_id:X}): expected {spec.message.length} data bytes, "
                              f"got {len(data)}")
-        return dict(self._decoded(spec, bytes(data))[0])
+        return spec
 
     def _decoded(self, spec: _Spec, data: bytes) -> tuple[dict[str, SignalValue], bool]:
         """(cantools' decode of ``data``, whether its CRC matches), memoised: not to be mutated."""
