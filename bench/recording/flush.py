@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from plant.errors import ParameterError, check_positive
 
-NS_PER_S = 1_000_000_000
+from ..clock import NS_PER_S, to_ns
 
 
 @dataclass(frozen=True)
@@ -44,7 +44,7 @@ class FlushPolicy:
     @property
     def log_period_ns(self) -> int | None:
         """``log_period`` in integer nanoseconds (``None`` when disabled)."""
-        return None if self.log_period is None else round(self.log_period * NS_PER_S)
+        return None if self.log_period is None else to_ns(self.log_period)
 
     def now(self) -> float | None:
         """The injected clock's reading [s], or ``None`` without a clock period."""
@@ -69,4 +69,4 @@ def log_time_ns(timestamp: float) -> int:
     seconds = float(timestamp)
     if not (math.isfinite(seconds) and seconds >= 0.0):
         raise ParameterError(f"timestamp: expected a finite time >= 0 s, got {timestamp!r}")
-    return round(seconds * NS_PER_S)
+    return round(seconds * NS_PER_S)  # not to_ns: once per frame, seconds is a float already
