@@ -23,8 +23,6 @@ import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from plant.errors import BenchError
-
 from ..metrics import MetricsResult, metrics_from_recording
 from .space import with_values
 
@@ -98,11 +96,8 @@ def _run(task: EvalTask, scenario, codec) -> None:
         run_scenario(scenario, out_path=task.path, seed=task.seed, duration_s=task.duration, codec=codec,
                      extra_metadata={"tuning": {"candidate": task.candidate}})
         return
-    try:
-        from ..baselines import controller_params, run_with_controller
-    except ImportError as err:
-        raise BenchError(f"bench tune: controller {task.controller!r} needs the slip controller in the bench's "
-                         "controller node (bench.baselines), which is not integrated yet") from err
+    from ..baselines import controller_params, run_with_controller
+
     params = controller_params(task.controller, scenario.drive, None)
     if task.values:
         params = with_values(params, task.values)
@@ -143,14 +138,9 @@ def score_from_metrics(m: MetricsResult, *, scenario: str) -> ScenarioScore:
 
 
 def calibrated_base(scenario_name: str):
-    """The slip controller's defaults calibrated for the vehicle of ``scenario_name`` (plain defaults until
-    bench.baselines exists): what a task's values are applied on."""
-    from controller.params import SlipControllerParams
-
+    """The slip controller's defaults calibrated for the vehicle of ``scenario_name``: what a task's values are
+    applied on."""
+    from ..baselines import calibrated_params
     from ..scenario import get_scenario
 
-    try:
-        from ..baselines import calibrated_params
-    except ImportError:
-        return SlipControllerParams()
     return calibrated_params("peak-seeking", get_scenario(scenario_name).drive)
