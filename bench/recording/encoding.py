@@ -62,7 +62,6 @@ class DecodedEncoder:
 
     def __init__(self, message: DbcMessage) -> None:
         self._message = message
-        self._enums = tuple(s for s in message.signals if s.choices)
         self._exact = not any(s.is_float for s in message.signals)  # no NaN/inf possible
         self._keys = tuple(s.name for s in message.signals)
         self._body = ",".join(f"{_template_key(k)}:%r" for k in self._keys)
@@ -72,23 +71,11 @@ class DecodedEncoder:
         #: per enum signal: raw value -> '"Signal":"Label"' fragment of the labels object
         self._label_json = tuple(
             (sig, {raw: dumps({sig.name: str(choice)})[1:-1].decode("utf-8") for raw, choice in sig.choices.items()})
-            for sig in self._enums)
+            for sig in message.signals if sig.choices)
 
     def payload(self, signals: Mapping[str, Any]) -> dict[str, Any]:
-        """The JSON object (same as :func:`~bench.recording.schemas.decoded_payload`)."""
-        if not self._exact:  # float signals may carry NaN/inf: the reference path leaves them out
-            return decoded_payload(self._message, signals)
-        payload = dict(signals)
-        labels = {}
-        for sig in self._enums:
-            value = signals.get(sig.name)
-            if value is not None:
-                choice = sig.choices.get(sig.scaled_to_raw(value))
-                if choice is not None:
-                    labels[sig.name] = str(choice)
-        if labels:
-            payload[LABELS_KEY] = labels
-        return payload
+        """The JSON object: :func:`~bench.recording.schemas.decoded_payload` (the path off the templates)."""
+        return decoded_payload(self._message, signals)
 
     def _values(self, signals: Mapping[str, Any]) -> tuple[Any, ...] | None:
         """The values in template order when the fast path applies, else None."""
