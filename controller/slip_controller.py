@@ -209,6 +209,7 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     wheel_age = 0.0 if inputs.wheel_speed is not None else state.wheel_age + dt
     torque_age = 0.0 if inputs.motor_torque is not None else state.torque_age + dt
     radar_age = 0.0 if inputs.ground_speed is not None else state.radar_age + dt
+    timed_out = _timed_out(wheel_age, torque_age, radar_age, params)
     mode, torque, integ, slope_state = state.mode, state.torque, state.integrator, state.slope
 
     if state.x is None:                                   # INIT: wait for wheel speed and ground speed
@@ -222,7 +223,7 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
         slope_state, mode = dither_slope_init(dither_lag_steps(pk.dither_period, dt)), Mode.ADHESION
     else:
         x, p = state.x, state.P
-        if mode == Mode.SENSOR_TIMEOUT and not _timed_out(wheel_age, torque_age, radar_age, params):
+        if mode == Mode.SENSOR_TIMEOUT and not timed_out:
             x, p = reseed(x, p, model, params.estimator, torque=feedback)        # clean restart (docstring)
             slope_state = dither_slope_init(dither_lag_steps(pk.dither_period, dt))
             torque, integ = min(torque, max(feedback, 0.0)), 0.0
@@ -246,7 +247,6 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     s_sched = float(clip_scalar(s_hat - s_std, 0.0, est.slope_limit))  # gains on a lower bound of the slope
     rising = xi > state.creepage
 
-    timed_out = _timed_out(wheel_age, torque_age, radar_age, params)
     kappa = state.kappa
     scale = _setpoint_scale(mu, params)
     if external:
