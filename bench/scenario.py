@@ -145,13 +145,7 @@ class Scenario:
         Unknown keys raise ParameterError naming the key and the law's parameters; values are range-checked by
         the law.
         """
-        law = self.drive.creep_law
-        names = [spec.name for spec in law.params]
-        for key in params:
-            if key not in names:
-                raise ParameterError(f"--param: unknown parameter {key!r} of law {law.full_name}; expected one of "
-                                     f"{', '.join(names)}")
-        law.resolve_params(params)                         # out-of-range values raise, naming the parameter
+        self.drive.creep_law.resolve_params(params)        # unknown keys and out-of-range values raise, by name
         values = {k: float(v) for k, v in params.items()}
         rails = [e for e in self.events if isinstance(e, RailEvent)]
         first = rails[0].friction if rails else 0.35
