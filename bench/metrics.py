@@ -220,6 +220,7 @@ def _drops(trace: Trace, t: np.ndarray, util: np.ndarray, ratio: np.ndarray,
            options: MetricsOptions) -> tuple[AdhesionDrop, ...]:
     rc = trace.get("RailCondition", {})
     times, friction = rc.get("t", np.zeros(0)), rc.get("FrictionCoefficient", np.zeros(0))
+    good = np.where(np.nan_to_num(ratio, nan=np.inf) <= options.recovery_creepage, util, 0.0)
     out = []
     for k in range(1, times.size):
         if not friction[k] < friction[k - 1] - 1e-6:
@@ -227,7 +228,6 @@ def _drops(trace: Trace, t: np.ndarray, util: np.ndarray, ratio: np.ndarray,
         t_end = float(times[k + 1]) if k + 1 < times.size else float(t[-1]) + 1.0
         win = (t >= times[k]) & (t < t_end)
         over = float(np.nanmax(ratio[win])) - 1.0 if np.any(win & np.isfinite(ratio)) else 0.0
-        good = np.where(np.nan_to_num(ratio, nan=np.inf) <= options.recovery_creepage, util, 0.0)
         rec = recovery_time(t, good, float(times[k]), t_end, level=options.recovery_utilisation,
                             hold=options.recovery_hold)
         out.append(AdhesionDrop(t=float(times[k]), friction_before=float(friction[k - 1]),
