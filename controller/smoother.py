@@ -21,7 +21,8 @@ from .params import EstimatorParams, WheelsetModel
 class SmoothResult:
     """Filtered and smoothed sequences, n steps.
 
-    x_filtered, x_smoothed : (n, 4); P_filtered, P_smoothed : (n, 4, 4);
+    x_filtered, x_smoothed : (n, m); P_filtered, P_smoothed : (n, m, m), m the filter states (4, or 5 with
+    the acceleration-bias state);
     mu : smoothed traction coefficient (n,) [-]; creepage : smoothed creepage (n,) [-].
     """
 
@@ -78,9 +79,9 @@ def smooth_sequence(torque: np.ndarray, omega: np.ndarray, speed: np.ndarray, mo
     mats: FilterMatrices = filter_matrices(model, est)
     x, p = initial_state(model, est, omega=float(omega[np.isfinite(omega)][0]),
                          speed=float(speed[np.isfinite(speed)][0]))
-    n = len(torque)
-    xs, ps = np.empty((n, 4)), np.empty((n, 4, 4))
-    xp, pp = np.empty((n, 4)), np.empty((n, 4, 4))
+    n, m = len(torque), x.size  # m: 4 states, 5 with the acceleration-bias state
+    xs, ps = np.empty((n, m)), np.empty((n, m, m))
+    xp, pp = np.empty((n, m)), np.empty((n, m, m))
     held = 0.0
     for k in range(n):
         held = torque[k] if np.isfinite(torque[k]) else held

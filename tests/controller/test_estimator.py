@@ -1,6 +1,8 @@
 """Adhesion filter: pure/shell agreement, smoother vs filterpy, predict-only boundedness, closed-loop accuracy."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from filterpy.kalman import KalmanFilter
@@ -120,8 +122,13 @@ def test_smoother_reconstructs_mu_better_than_the_filter() -> None:
         w += dt * (torque[k] - mu_true[k] * MODEL.axle_load * MODEL.wheel_radius) / MODEL.inertia
         vv += dt * mu_true[k] * MODEL.axle_load / MODEL.vehicle_mass
         omega[k], v[k] = w + rng.normal(0, 3e-3), vv * (1 + rng.normal(0, 0.01)) if k % 4 == 0 else np.nan
-    res = smooth_sequence(torque + rng.normal(0, 40, n), omega, v, MODEL, EST)
+    noisy = torque + rng.normal(0, 40, n)
+    res = smooth_sequence(noisy, omega, v, MODEL, EST)
     tail = slice(100, n)
     e_f = np.sqrt(np.mean((res.x_filtered[tail, MU] - mu_true[tail]) ** 2))
     e_s = np.sqrt(np.mean((res.mu[tail] - mu_true[tail]) ** 2))
     assert e_s < e_f and e_s < 0.01
+    # with the acceleration-bias state (5 states) the same sequence smooths as well
+    biased = smooth_sequence(noisy, omega, v, MODEL, replace(EST, accel_bias_noise=1e-5))
+    assert biased.x_smoothed.shape == (n, 5) and biased.P_smoothed.shape == (n, 5, 5)
+    assert np.sqrt(np.mean((biased.mu[tail] - mu_true[tail]) ** 2)) < 0.01
