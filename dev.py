@@ -2,7 +2,8 @@
 """Set up the project's own virtual environment and run a job in it.
 
     python3 dev.py run [ARGS...]    set up, then `bench run ARGS...` (the main job)
-    python3 dev.py test [ARGS...]   set up, then the test suite (pytest ARGS...)
+    python3 dev.py test [ARGS...]   set up, then the test suite (pytest ARGS...), one pytest-xdist worker per
+                                    core unless ARGS choose (-n N, or -n 0 for one process)
     python3 dev.py bench ARGS...    set up, then any `bench` subcommand
 
 Only Python 3.11+ is needed: the script creates `.venv/` beside itself, installs the project with its test
@@ -48,6 +49,16 @@ def install_commands(python: Path) -> list[list[str]]:
     return [[*pip, "-q", "--upgrade", "pip"], [*pip, "--progress-bar", "on", "-e", f"{ROOT}[test]"]]
 
 
+def pytest_command(python: str, args: list[str]) -> list[str]:
+    """The pytest command of ``dev.py test ARGS``: one xdist worker per core (``-n auto``), the tests of a file,
+    and every real-time test, kept on one worker (``--dist loadgroup``, groups in tests/conftest.py), unless
+    ``ARGS`` set the workers themselves (``-n``/``--numprocesses``/``-p no:xdist``)."""
+    chosen = any(a in {"-n", "--numprocesses", "no:xdist", "-pno:xdist"} or a.startswith(("-n", "--numprocesses="))
+                 for a in args)
+    workers = [] if chosen else ["-n", "auto", "--dist", "loadgroup"]
+    return [python, "-m", "pytest", *workers, *args]
+
+
 def main(argv: list[str]) -> int:
     if not argv or argv[0] not in {"run", "test", "bench"}:
         print(__doc__)
@@ -55,7 +66,7 @@ def main(argv: list[str]) -> int:
     job, rest = argv[0], argv[1:]
     python = str(setup())
     if job == "test":
-        cmd = [python, "-m", "pytest", *rest]
+        cmd = pytest_command(python, rest)
     elif job == "run":
         cmd = [python, "-m", "bench", "run", *rest]
     else:

@@ -21,3 +21,10 @@ def test_the_project_install_shows_pips_progress() -> None:
     assert "-q" not in project and "--quiet" not in project  # pip's lines: collecting, downloading, installing
     assert project[project.index("--progress-bar") + 1] == "on"
     assert all(c[:4] == ["/venv/bin/python", "-m", "pip", "install"] for c in commands)
+
+
+def test_the_suite_runs_on_one_worker_per_core_unless_told_otherwise() -> None:
+    dev = _dev()
+    assert dev.pytest_command("py", ["-q"]) == ["py", "-m", "pytest", "-n", "auto", "--dist", "loadgroup", "-q"]
+    for own in (["-n", "0"], ["-n3"], ["--numprocesses=2"], ["-p", "no:xdist"]):
+        assert dev.pytest_command("py", ["-q", *own]) == ["py", "-m", "pytest", "-q", *own]
