@@ -51,11 +51,12 @@ def install_commands(python: Path) -> list[list[str]]:
 
 def pytest_command(python: str, args: list[str]) -> list[str]:
     """The pytest command of ``dev.py test ARGS``: one xdist worker per core (``-n auto``), the tests of a file,
-    and every real-time test, kept on one worker (``--dist loadgroup``, groups in tests/conftest.py), unless
-    ``ARGS`` set the workers themselves (``-n``/``--numprocesses``/``-p no:xdist``)."""
+    and every real-time test, kept on one worker (``--dist loadgroup``, groups in tests/conftest.py), the
+    groups in the suite's order (the longest first), unless ``ARGS`` set the workers themselves
+    (``-n``/``--numprocesses``/``-p no:xdist``)."""
     chosen = any(a in {"-n", "--numprocesses", "no:xdist", "-pno:xdist"} or a.startswith(("-n", "--numprocesses="))
                  for a in args)
-    workers = [] if chosen else ["-n", "auto", "--dist", "loadgroup"]
+    workers = [] if chosen else ["-n", "auto", "--dist", "loadgroup", "--no-loadscope-reorder"]
     return [python, "-m", "pytest", *workers, *args]
 
 

@@ -6,7 +6,7 @@
   ``--dist loadgroup``): the tests of one file stay on one worker, so a module's fixture (a lockstep run, a
   diagnosis sweep) is computed once; the claim tests share the session's closed-loop suite, so they form one
   group; every test of the real-time mode is in one group, so no two run at once and each judges its own run's
-  lateness beside one other worker, not beside another real-time run.
+  lateness beside one other worker, not beside another real-time run. The longest groups start first.
 """
 from __future__ import annotations
 
@@ -39,6 +39,16 @@ def xdist_groups(items: list[pytest.Item]) -> list[str]:
     return [group(i) for i in items]
 
 
+#: the groups that start first, the longest first (the claim tests' closed-loop suite takes minutes of CPU; the
+#: real-time tests minutes of wall time, mostly waiting): the rest fills in around them (``dev.py test`` keeps
+#: this order: ``--no-loadscope-reorder``)
+FIRST_GROUPS = ("claims", "realtime")
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    for item, group in zip(items, xdist_groups(items)):
+    groups = xdist_groups(items)
+    for item, group in zip(items, groups):
         item.add_marker(pytest.mark.xdist_group(group))
+    rank = {g: i for i, g in enumerate(FIRST_GROUPS)}
+    order = sorted(range(len(items)), key=lambda i: rank.get(groups[i], len(rank)))
+    items[:] = [items[i] for i in order]

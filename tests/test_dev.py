@@ -25,6 +25,7 @@ def test_the_project_install_shows_pips_progress() -> None:
 
 def test_the_suite_runs_on_one_worker_per_core_unless_told_otherwise() -> None:
     dev = _dev()
-    assert dev.pytest_command("py", ["-q"]) == ["py", "-m", "pytest", "-n", "auto", "--dist", "loadgroup", "-q"]
+    assert dev.pytest_command("py", ["-q"]) == ["py", "-m", "pytest", "-n", "auto", "--dist", "loadgroup",
+                                                "--no-loadscope-reorder", "-q"]
     for own in (["-n", "0"], ["-n3"], ["--numprocesses=2"], ["-p", "no:xdist"]):
         assert dev.pytest_command("py", ["-q", *own]) == ["py", "-m", "pytest", "-q", *own]

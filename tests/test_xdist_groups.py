@@ -22,3 +22,15 @@ def test_a_file_a_session_fixture_and_the_real_time_mode_each_stay_on_one_worker
             assert group == "claims", item.nodeid
     split = {f: g for f, g in groups_of_file.items() if len(g) > 1}
     assert not split, f"files whose tests would run on more than one worker: {split}"
+
+
+def test_the_longest_groups_come_first(request: pytest.FixtureRequest):
+    """The claims group, then the real-time group, then the rest: the scheduler hands them out in this order
+    (``--no-loadscope-reorder``), so the minutes they take overlap with the rest of the suite."""
+    order: list[str] = []
+    for item in request.session.items:
+        if not order or order[-1] != _group(item):
+            order.append(_group(item))
+    assert len(order) == len(set(order)), "a group's tests must be contiguous"
+    first = [g for g in ("claims", "realtime") if g in order]
+    assert order[:len(first)] == first
