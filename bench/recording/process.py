@@ -3,8 +3,8 @@
 :class:`RecorderProcess` has the part of :class:`~bench.recording.writer.McapRecorder`'s interface a bench
 uses (:meth:`~RecorderProcess.record`, :meth:`~RecorderProcess.record_event`, :meth:`~RecorderProcess.add_metadata`,
 :meth:`~RecorderProcess.finish`, :attr:`~RecorderProcess.path`, :attr:`~RecorderProcess.finished`). It starts
-a fresh interpreter (``python -m bench.recording.process``: a spawn that never re-imports the caller's main
-module) that builds the very same ``McapRecorder`` -- same DBC file, metadata,
+a fresh interpreter (:data:`CHILD_BOOT`, ``python -m bench.recording.process`` without MF4 support: a spawn that
+never re-imports the caller's main module) that builds the very same ``McapRecorder`` -- same DBC file, metadata,
 flush policy and compression -- and feeds it the frames in the order they were recorded, so the file is
 byte-identical to the one an in-process recorder writes (the decoded channels come from the child's own codec:
 cantools' decode is a pure function of the bytes).
@@ -190,7 +190,7 @@ class RecorderProcess:
         root = str(Path(__file__).resolve().parents[2])  # the directory holding the bench package
         env = dict(os.environ)
         env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
-        self._process = subprocess.Popen([sys.executable, "-m", __name__], stdin=subprocess.PIPE,
+        self._process = subprocess.Popen([sys.executable, "-c", CHILD_BOOT], stdin=subprocess.PIPE,
                                          stdout=subprocess.PIPE, env=env)
         self._outbox: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
         self._outbox.put(_frame((_START, claim, str(dbc_file), bool(codec_decode), options)))
@@ -293,11 +293,23 @@ class RecorderProcess:
                     self._send_error = err
 
 
-if __name__ == "__main__":
+def child_main() -> None:
+    """The child's entry point: serve stdin, reply on stdout (printing goes to stderr); Ctrl-C ignored."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the bench's to handle: it still calls finish
-    _replies = sys.stdout.buffer
+    replies = sys.stdout.buffer
     sys.stdout = sys.stderr  # a stray print must not corrupt the reply
-    _serve(sys.stdin.buffer, _replies)
+    _serve(sys.stdin.buffer, replies)
+
+
+#: the child's program (``python -c``): python-can's optional ``import asammdf`` (pandas, canmatrix: ~1.1 s of
+#: CPU of the child's ~1.9 s of imports) made to fail first, as :func:`bench.cli.skip_mf4_support` does for the
+#: real-time node commands -- the child never reads or writes MF4 -- then :func:`child_main`
+CHILD_BOOT = ("import sys; sys.modules['asammdf'] = None; "
+              "from bench.recording.process import child_main; child_main()")
+
+
+if __name__ == "__main__":
+    child_main()
 
 
 __all__ = ["BATCH_FRAMES", "RecorderProcess", "frame_fields", "message_from_fields"]
