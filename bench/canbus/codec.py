@@ -354,6 +354,15 @@ class Codec:
         """
         return dict(self._decoded(self._received_spec(frame_id, data), bytes(data))[0])
 
+    def unchecked_signals(self, frame_id: int, data: bytes | bytearray) -> dict[str, SignalValue]:
+        """The signals of :meth:`raw_signals` (a fresh dict, the same values), decoded without checking the
+        E2E CRC and without the memo: for a reader that decodes each frame once and judges no CRC (the recorder
+        process, which memoises what it writes itself).
+
+        Raises :class:`UnknownFrameError` / :class:`FrameError` like :meth:`decode_data`.
+        """
+        return self._unpacked(self._received_spec(frame_id, data), bytes(data))
+
     def _received_spec(self, frame_id: int, data: bytes | bytearray) -> _Spec:
         """The spec of received frame ``frame_id``, whose ``data`` must have the DBC's length."""
         spec = self._by_id.get(frame_id)
@@ -370,17 +379,22 @@ class Codec:
         key = (message.frame_id, data)
         memo = self._decode_memo.get(key)
         if memo is None:
-            if spec.layout is not None:
-                values = spec.layout.unpack(data)
-            else:
-                try:
-                    values = message.decode(data, decode_choices=False, scaling=True)
-                except Exception as err:  # cantools' DecodeError
-                    raise FrameError(f"{message.name} (0x{message.frame_id:X}): cannot decode: {err}") from err
+            values = self._unpacked(spec, data)
             if len(self._decode_memo) >= self.DECODE_MEMO_SIZE:
                 self._decode_memo.clear()
             memo = self._decode_memo[key] = (values, values[spec.e2e.crc] == self._crc(data, spec.data_id))
         return memo
+
+    @staticmethod
+    def _unpacked(spec: _Spec, data: bytes) -> dict[str, SignalValue]:
+        """cantools' decode of ``data`` (scaled, no choices), by the layout when the message has one."""
+        if spec.layout is not None:
+            return spec.layout.unpack(data)
+        message = spec.message
+        try:
+            return message.decode(data, decode_choices=False, scaling=True)
+        except Exception as err:  # cantools' DecodeError
+            raise FrameError(f"{message.name} (0x{message.frame_id:X}): cannot decode: {err}") from err
 
     def _crc(self, payload: bytes | bytearray, data_id: int) -> int:
         key = (data_id, bytes(payload[1:]))

@@ -18,6 +18,24 @@ from bench.recording.schemas import LABELS_KEY, decoded_payload, dumps, raw_fram
 MAX_CACHED_HEADERS = 4096
 
 
+#: the JSON text of each byte value
+_BYTE_JSON = tuple(str(b).encode() for b in range(256)).__getitem__
+
+
+def raw_frame_template(msg: can.Message, *, sender: str | None, name: str | None) -> bytes:
+    """The ``/can/raw`` JSON bytes of ``msg`` (as :func:`~bench.recording.schemas.raw_frame_payload` +
+    :func:`~bench.recording.schemas.dumps`) with two ``%s`` for the data: :func:`raw_frame_json` fills them in
+    for any frame of the same identifier, flags, DLC, data length, channel, sender and name."""
+    text = dumps(raw_frame_payload(msg, sender=sender, name=name))
+    head = text[:text.rindex(b',"data":[')].replace(b"%", b"%%")
+    return head + b',"data":[%s],"data_hex":"%s"}'
+
+
+def raw_frame_json(template: bytes, data: bytes) -> bytes:
+    """The ``/can/raw`` JSON bytes of the frame of ``template`` (:func:`raw_frame_template`) carrying ``data``."""
+    return template % (b",".join(map(_BYTE_JSON, data)), data.hex().encode())
+
+
 class RawFrameEncoder:
     """``/can/raw`` JSON bytes of a frame: ``RawFrameEncoder()(msg, sender=..., name=...)``."""
 
@@ -29,15 +47,12 @@ class RawFrameEncoder:
         key = (msg.arbitration_id, msg.is_extended_id, msg.is_remote_frame, msg.is_error_frame, msg.is_fd,
                msg.bitrate_switch, msg.error_state_indicator, msg.is_rx, msg.dlc, msg.channel,
                type(msg.channel), sender, name)
-        head = self._heads.get(key)
-        if head is None:
-            text = dumps(raw_frame_payload(msg, sender=sender, name=name))
-            head = text[:text.rindex(b',"data":[')]
+        template = self._heads.get(key)
+        if template is None:
+            template = raw_frame_template(msg, sender=sender, name=name)
             if len(self._heads) < self._max_cached:
-                self._heads[key] = head
-        data = bytes(msg.data)
-        return b'%s,"data":[%s],"data_hex":"%s"}' % (head, ",".join(map(str, data)).encode(),
-                                                       data.hex().encode())
+                self._heads[key] = template
+        return raw_frame_json(template, bytes(msg.data))
 
 
 _NUMBER_TYPES = (int, float)
@@ -70,10 +85,9 @@ class DecodedEncoder:
         self._truth_keys = frozenset(truth)
         self._truth_index = tuple(self._keys.index(k) for k in truth)
         self._truth_template = "{" + ",".join(f"{_template_key(k)}:%r" for k in truth) + "}"
-        #: per enum signal: raw value -> '"Signal":"Label"' fragment of the labels object
-        self._label_json = tuple(
-            (sig, {raw: dumps({sig.name: str(choice)})[1:-1].decode("utf-8") for raw, choice in sig.choices.items()})
-            for sig in message.signals if sig.choices)
+        #: per enum signal: (signal, raw value -> '"Signal":"Label"' fragment of the labels object, the same
+        #: fragments by the scaled value of each raw value that the signal's scaled_to_raw maps back to it)
+        self._label_json = tuple(_label_fragments(sig) for sig in message.signals if sig.choices)
 
     def payload(self, signals: Mapping[str, Any]) -> dict[str, Any]:
         """The JSON object: :func:`~bench.recording.schemas.decoded_payload` (the path off the templates)."""
@@ -94,10 +108,14 @@ class DecodedEncoder:
         if values is None:
             return dumps(self.payload(signals))
         labels = []
-        for sig, fragments in self._label_json:
-            fragment = fragments.get(sig.scaled_to_raw(signals[sig.name]))
-            if fragment is not None:
-                labels.append(fragment)
+        for sig, fragments, by_scaled in self._label_json:
+            value = signals[sig.name]
+            fragment = by_scaled.get(value)
+            if fragment is None:
+                fragment = fragments.get(sig.scaled_to_raw(value))
+                if fragment is None:
+                    continue
+            labels.append(fragment)
         body = self._body % values
         if labels:
             return ("{%s,%s:{%s}}" % (body, _LABELS_JSON, ",".join(labels))).encode("utf-8")
@@ -111,6 +129,19 @@ class DecodedEncoder:
             payload = self.payload(signals)
             return dumps({k: v for k, v in payload.items() if k in self._truth_keys})
         return (self._truth_template % tuple(values[i] for i in self._truth_index)).encode("utf-8")
+
+
+def _label_fragments(sig) -> tuple[Any, dict[Any, str], dict[Any, str]]:
+    """(signal, raw -> labels fragment, scaled value -> fragment) of an enum signal (:class:`DecodedEncoder`):
+    a scaled value is listed only when ``scaled_to_raw`` gives its raw value back, so that a value equal to it
+    (the only ones looked up: ints and floats) finds the fragment ``scaled_to_raw`` would."""
+    fragments = {raw: dumps({sig.name: str(choice)})[1:-1].decode("utf-8") for raw, choice in sig.choices.items()}
+    by_scaled = {}
+    for raw, fragment in fragments.items():
+        scaled = sig.conversion.raw_to_scaled(raw, False)
+        if type(scaled) in _NUMBER_TYPES and sig.scaled_to_raw(scaled) == raw:
+            by_scaled.setdefault(scaled, fragment)
+    return sig, fragments, by_scaled
 
 
 _LABELS_JSON = _json_key(LABELS_KEY)

@@ -35,6 +35,7 @@ import cantools
 from bench.canbus.codec import Codec
 from bench.recording.atomic import OutputClaim, claim_output
 from bench.recording.errors import RecordingError
+from bench.recording.fields import frame_fields, message_from_fields
 from bench.recording.flush import FlushPolicy
 from bench.recording.schemas import TRUTH_MESSAGES
 from bench.recording.timebase import TimeBase
@@ -50,27 +51,6 @@ _START, _FRAMES, _METADATA, _FINISH = "start", "frames", "metadata", "finish"
 #: first field of an event in a batch of frames (a frame's first field is its float timestamp)
 _EVENT = "event"
 _LENGTH = struct.Struct(">I")
-
-
-def frame_fields(msg: can.Message) -> tuple[Any, ...]:
-    """The fields of ``msg`` that :meth:`McapRecorder.record` reads, as a picklable tuple (the order of
-    :func:`message_from_fields`)."""
-    return (msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.is_remote_frame, msg.is_error_frame,
-            msg.channel, msg.dlc, bytes(msg.data), msg.is_fd, msg.is_rx, msg.bitrate_switch,
-            msg.error_state_indicator)
-
-
-def message_from_fields(fields: tuple[Any, ...]) -> can.Message:
-    """The :class:`can.Message` :func:`frame_fields` was taken from (every recorded field equal)."""
-    (timestamp, ident, extended, remote, error, channel, dlc, data, fd, rx, brs, esi) = fields[:12]
-    return can.Message(timestamp=timestamp, arbitration_id=ident, is_extended_id=extended, is_remote_frame=remote,
-                       is_error_frame=error, channel=channel, dlc=dlc, data=data, is_fd=fd, is_rx=rx,
-                       bitrate_switch=brs, error_state_indicator=esi, check=False)
-
-
-def fields_sender(fields: tuple[Any, ...]) -> str | None:
-    """The sender recorded with ``fields`` (a 13th field when given to :meth:`RecorderProcess.record`)."""
-    return fields[12] if len(fields) > 12 else None
 
 
 def _read_exact(stream: IO[bytes], n: int) -> bytes:
@@ -103,12 +83,12 @@ def _serve(inbox: IO[bytes], outbox: IO[bytes]) -> None:
             continue
         try:
             if kind == _FRAMES:
-                record = recorder.record
+                record = recorder.record_fields
                 for fields in item[1]:
                     if fields[0] == _EVENT:
                         recorder.record_event(*fields[1:])
                     else:
-                        record(message_from_fields(fields), sender=fields_sender(fields))
+                        record(fields)
             else:
                 recorder.add_metadata(item[1], item[2])
         except Exception as err:
@@ -125,11 +105,11 @@ def _serve(inbox: IO[bytes], outbox: IO[bytes]) -> None:
 def _child_recorder(output: OutputClaim, dbc_source: str, codec_decode: bool, options: dict[str, Any]):
     """The McapRecorder of the child: the DBC loaded as the parent did, decoding as the parent would."""
 
-    if codec_decode:
+    if codec_decode:  # the values of the parent's Codec.raw_signals; the CRC is not the recorder's to check
 
         codec = Codec.from_dbc(dbc_source)
         return McapRecorder(output, codec.database, **options,
-                            decode=lambda message, data: codec.raw_signals(message.frame_id, data))
+                            decode=lambda message, data: codec.unchecked_signals(message.frame_id, data))
 
     return McapRecorder(output, cantools.database.load_file(dbc_source, database_format="dbc", strict=True),
                         **options)
@@ -215,8 +195,7 @@ class RecorderProcess:
         """Record one frame (as :meth:`McapRecorder.record`): appended to the batch, sent when it is full."""
         if self._finished:
             raise RecordingError(f"{self._name}: the recorder is finished, no more records can be written")
-        fields = frame_fields(msg)
-        self._batch.append(fields if sender is None else fields + (sender,))
+        self._batch.append(frame_fields(msg, sender))
         if len(self._batch) >= self._batch_size:
             self._push_batch()
 

@@ -23,9 +23,10 @@ from mcap.exceptions import McapError
 from mcap.writer import CompressionType
 
 from bench.recording.atomic import OutputClaim, claim_output
-from bench.recording.encoding import DecodedEncoder, RawFrameEncoder
+from bench.recording.encoding import MAX_CACHED_HEADERS, DecodedEncoder, raw_frame_json, raw_frame_template
 from bench.recording.errors import RecordingError
 from bench.recording.fastmcap import FastWriter
+from bench.recording.fields import DATA, SENDER, TIMESTAMP, frame_fields, header_key, message_from_fields
 from bench.recording.flush import FlushPolicy, log_time_ns
 from bench.recording.timebase import TIME_BASE_RECORD, TimeBase
 from bench.recording.metadata import metadata_record
@@ -70,6 +71,29 @@ def _library_identifier() -> str:
     except importlib_metadata.PackageNotFoundError:
         version = "unknown"
     return f"adhesion-bench/{version}; mcap-python/{importlib_metadata.version('mcap')}"
+
+
+#: distinct payloads per DBC message whose decoded and truth JSON the recorder keeps (a memo of the last
+#: moments: a frame whose bytes repeat -- same values, same alive counter -- is not decoded again)
+RENDERED_MEMO_SIZE = 256
+
+
+class _FramePlan:
+    """What the recorder writes for each frame of one header (:func:`~bench.recording.fields.header_key`):
+    the ``/can/raw`` template and, for a frame of the DBC, its message, channels, encoder and rendered memo."""
+
+    __slots__ = ("raw", "message", "foreign", "channel", "encoder", "truth_channel", "rendered")
+
+    def __init__(self, raw: bytes, message: DbcMessage | None, foreign: bool, channel: int | None = None,
+                 encoder: DecodedEncoder | None = None, truth_channel: int | None = None,
+                 rendered: dict[bytes, tuple[bytes, bytes | None]] | None = None) -> None:
+        self.raw = raw                      #: raw_frame_template of the header
+        self.message = message              #: the DBC message the frames decode as (None: /can/raw only)
+        self.foreign = foreign              #: an ID of the DBC with another length: counted undecodable
+        self.channel = channel              #: /can/<MessageName>
+        self.encoder = encoder
+        self.truth_channel = truth_channel  #: /plant/truth/<MessageName>, None if not mirrored
+        self.rendered = rendered            #: data -> (decoded JSON, truth JSON or None), shared per message
 
 
 @dataclass(frozen=True)
@@ -122,8 +146,9 @@ class McapRecorder(can.Listener):
         Chunks are also closed when they exceed this size [bytes].
     decode : callable, optional
         ``decode(dbc_message, data) -> signals``: cantools' ``decode(data, decode_choices=False)`` output for
-        the decoded channels (raising what cantools raises on bad bytes). Default: that call itself; a bench
-        passes its codec's memoised decode (:meth:`bench.canbus.codec.Codec.raw_signals`) so that a frame its nodes
+        the decoded channels (raising what cantools raises on bad bytes), a function of the bytes (what it gives
+        is memoised per payload; the recorder does not mutate it). Default: that call itself; a bench passes
+        its codec's memoised decode (:meth:`bench.canbus.codec.Codec.raw_signals`) so that a frame its nodes
         decoded is not decoded again.
     live : bench.recording.live.LiveServer, optional
         Also serve every schema, channel and message written to the file on this Foxglove WebSocket server (the
@@ -145,8 +170,9 @@ class McapRecorder(can.Listener):
         self._dbc = dbc
         self._by_id: dict[tuple[int, bool], DbcMessage] = {
             (m.frame_id, bool(m.is_extended_frame)): m for m in dbc.messages}
-        self._raw_encoder = RawFrameEncoder()
         self._decoders = {m.name: DecodedEncoder(m) for m in dbc.messages}
+        self._rendered: dict[str, dict[bytes, tuple[bytes, bytes | None]]] = {m.name: {} for m in dbc.messages}
+        self._plans: dict[tuple[Any, ...], _FramePlan] = {}
         self._decode = decode or _cantools_decode
         self._policy = flush
         #: the log-time period of an unclocked policy [ns] (None: the policy is asked every time): no flush is
@@ -247,21 +273,27 @@ class McapRecorder(can.Listener):
         Frames the DBC does not know, cannot decode or whose length differs from the DBC message of their ID go
         to ``/can/raw`` only.
         """
-        t = self._offset_ns + log_time_ns(msg.timestamp)
-        dbc_msg = self._by_id.get((msg.arbitration_id, bool(msg.is_extended_id)))
-        if sender is None and dbc_msg is not None and len(dbc_msg.senders) == 1:
-            sender = dbc_msg.senders[0]
-        raw = self._raw_encoder(msg, sender=sender, name=None if dbc_msg is None else dbc_msg.name)
+        self.record_fields(frame_fields(msg, sender))
+
+    def record_fields(self, fields: tuple[Any, ...]) -> None:
+        """:meth:`record` of the frame given as :func:`~bench.recording.fields.frame_fields` (its message and
+        sender), without the message object: what the recorder process receives."""
+        key = header_key(fields)
+        plan = self._plans.get(key)
+        if plan is None:
+            plan = self._plan(key, fields)
+        data = fields[DATA]
+        t = self._offset_ns + log_time_ns(fields[TIMESTAMP])
+        raw = raw_frame_json(plan.raw, data)
         with self._lock:
             self._check_open()
             seq = self._frames & 0xFFFFFFFF
-            self._writer.add_message(self._raw_channel, log_time=t, data=raw, publish_time=t, sequence=seq)
+            self._writer.add_message(self._raw_channel, t, raw, t, seq)
             self._frames += 1
-            if dbc_msg is not None and not (msg.is_remote_frame or msg.is_error_frame):
-                if len(msg.data) == dbc_msg.length:
-                    self._record_decoded(dbc_msg, bytes(msg.data), t, seq)
-                else:  # an ID of the DBC with another length: a foreign frame, not this message
-                    self._undecodable += 1
+            if plan.message is not None:
+                self._record_decoded(plan, data, t, seq)
+            elif plan.foreign:
+                self._undecodable += 1
             self._maybe_flush(t)
 
     def record_truth(self, timestamp: float, values: Mapping[str, float]) -> None:
@@ -353,20 +385,44 @@ class McapRecorder(can.Listener):
         if self._finished:
             raise RecordingError(f"{self._name}: the recorder is finished, no more records can be written")
 
-    def _record_decoded(self, dbc_msg: DbcMessage, data: bytes, t: int, seq: int) -> None:
-        try:
-            signals = self._decode(dbc_msg, data)
-        except (cantools.database.DecodeError, ValueError, KeyError, IndexError):
-            self._undecodable += 1
-            return
-        encoder = self._decoders[dbc_msg.name]
-        self._writer.add_message(self._decoded_channels[dbc_msg.name], log_time=t, data=encoder(signals),
-                                 publish_time=t, sequence=seq)
+    def _plan(self, key: tuple[Any, ...], fields: tuple[Any, ...]) -> _FramePlan:
+        """The plan of the frames of ``key`` (kept for up to MAX_CACHED_HEADERS headers): the DBC message of
+        the ID, the sender (the DBC's when the frame names none and the DBC exactly one) and the raw template."""
+        msg = message_from_fields(fields)
+        sender = fields[SENDER]
+        dbc_msg = self._by_id.get((msg.arbitration_id, bool(msg.is_extended_id)))
+        if sender is None and dbc_msg is not None and len(dbc_msg.senders) == 1:
+            sender = dbc_msg.senders[0]
+        raw = raw_frame_template(msg, sender=sender, name=None if dbc_msg is None else dbc_msg.name)
+        if dbc_msg is None or msg.is_remote_frame or msg.is_error_frame:
+            plan = _FramePlan(raw, None, False)
+        elif len(msg.data) != dbc_msg.length:  # an ID of the DBC with another length: a foreign frame
+            plan = _FramePlan(raw, None, True)
+        else:
+            name = dbc_msg.name
+            plan = _FramePlan(raw, dbc_msg, False, self._decoded_channels[name], self._decoders[name],
+                              self._truth_channels.get(name), self._rendered[name])
+        if len(self._plans) < MAX_CACHED_HEADERS:
+            self._plans[key] = plan
+        return plan
+
+    def _record_decoded(self, plan: _FramePlan, data: bytes, t: int, seq: int) -> None:
+        rendered = plan.rendered.get(data)
+        if rendered is None:
+            try:
+                signals = self._decode(plan.message, data)
+            except (cantools.database.DecodeError, ValueError, KeyError, IndexError):
+                self._undecodable += 1
+                return
+            encoder = plan.encoder
+            rendered = (encoder(signals), None if plan.truth_channel is None else encoder.truth(signals))
+            if len(plan.rendered) >= RENDERED_MEMO_SIZE:
+                plan.rendered.clear()
+            plan.rendered[data] = rendered
+        self._writer.add_message(plan.channel, t, rendered[0], t, seq)
         self._decoded += 1
-        truth_channel = self._truth_channels.get(dbc_msg.name)
-        if truth_channel is not None:
-            self._writer.add_message(truth_channel, log_time=t, data=encoder.truth(signals),
-                                     publish_time=t, sequence=self._truth & 0xFFFFFFFF)
+        if rendered[1] is not None:
+            self._writer.add_message(plan.truth_channel, t, rendered[1], t, self._truth & 0xFFFFFFFF)
             self._truth += 1
 
     def _maybe_flush(self, t: int) -> None:

@@ -124,3 +124,14 @@ def test_decode_memo_hands_out_independent_signal_dicts() -> None:
     assert second.signals["GroundSpeed"] == pytest.approx(10.0) and second.crc_ok and second.counter == 1
     fresh = CODEC.decode(frame)
     assert fresh.signals == second.signals and fresh.crc == second.crc
+
+
+@settings(max_examples=60, deadline=None)
+@given(message=st.sampled_from(MESSAGES), data=st.binary(min_size=8, max_size=8))
+def test_unchecked_signals_are_the_raw_signals_of_any_payload_good_crc_or_not(message, data) -> None:
+    payload = data[:message.length]
+    codec = Codec(CODEC.database)
+    unchecked = codec.unchecked_signals(message.frame_id, payload)
+    assert list(unchecked.items()) == list(CODEC.raw_signals(message.frame_id, payload).items())
+    assert not codec._decode_memo and not codec._crc_memo  # neither memoised nor CRC-checked
+    assert unchecked == message.decode(payload, decode_choices=False)
