@@ -127,9 +127,15 @@ class ScenarioRun:
 RECORDER_PROCESS_MIN_S = 5.0
 
 
+#: environment variable: "0" keeps run_lockstep's default recorder in the bench's process (e.g. in a test worker
+#: whose sibling workers already use the cores: the child's ~0.8 s of imports per run is then pure cost)
+RECORDER_PROCESS_ENV = "BENCH_RECORDER_PROCESS"
+
+
 def _recorder_process_pays(duration_s: float, codec: Codec) -> bool:
     return (duration_s >= RECORDER_PROCESS_MIN_S and codec.source is not None and codec.dbc_map is None
-            and multiprocessing.parent_process() is None and (os.cpu_count() or 1) >= 2)
+            and multiprocessing.parent_process() is None and (os.cpu_count() or 1) >= 2
+            and os.environ.get(RECORDER_PROCESS_ENV, "") != "0")
 
 
 def run_lockstep(spec: RunSpec, *, out_path, codec: Codec | None = None,
@@ -145,7 +151,8 @@ def run_lockstep(spec: RunSpec, *, out_path, codec: Codec | None = None,
     its set point (:mod:`bench.diagnose.sweep`). ``recorder_process`` writes the MCAP file in a child process
     (:class:`bench.recording.process.RecorderProcess`: the same bytes, on the other core); None (default) does
     so for runs of at least :data:`RECORDER_PROCESS_MIN_S` simulated seconds started from a main process (not
-    from a worker of a pool, whose siblings already use the cores) with a codec loaded from a file.
+    from a worker of a pool, whose siblings already use the cores) with a codec loaded from a file, unless the
+    environment variable :data:`RECORDER_PROCESS_ENV` is ``"0"``.
     ``live`` (a :class:`bench.recording.live.LiveServer`) serves the recording's channels while it is written
     (in-process recorder then: the server and its pacing live with the run).
     """

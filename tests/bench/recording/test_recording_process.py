@@ -13,7 +13,8 @@ from bench.faults.injection import Fault
 from bench.recording import FlushPolicy, McapRecorder, Recording, RecordingError
 from bench.recording.process import RecorderProcess, frame_fields, message_from_fields
 from bench.recording.schemas import EVENTS_TOPIC
-from bench.run.assembly import RECORDER_PROCESS_MIN_S, _recorder_process_pays, run_lockstep
+from bench.run.assembly import (RECORDER_PROCESS_ENV, RECORDER_PROCESS_MIN_S, _recorder_process_pays,
+                                 run_lockstep)
 from bench.run.spec import RunSpec
 
 METADATA = {"run": {"scenario": "mixed", "seed": 3}, "creep_law": {"name": "x", "params": {"mu": 0.3}}}
@@ -94,11 +95,14 @@ def test_refused_options(tmp_path: Path) -> None:
         RecorderProcess(tmp_path / "x.mcap", SMALL_DBC, batch=0)
 
 
-def test_default_choice_of_the_recorder_process() -> None:
+def test_default_choice_of_the_recorder_process(monkeypatch) -> None:
     codec = Codec.from_dbc()
+    monkeypatch.delenv(RECORDER_PROCESS_ENV, raising=False)
     assert _recorder_process_pays(RECORDER_PROCESS_MIN_S, codec) is True  # pytest runs in a main process
     assert _recorder_process_pays(RECORDER_PROCESS_MIN_S / 2, codec) is False  # short: waiting for the child
     assert _recorder_process_pays(RECORDER_PROCESS_MIN_S, Codec(codec.database)) is False  # no file to load
+    monkeypatch.setenv(RECORDER_PROCESS_ENV, "0")
+    assert _recorder_process_pays(RECORDER_PROCESS_MIN_S, codec) is False  # asked to record in-process
 
 
 def test_the_file_is_finished_when_the_bench_process_vanishes(tmp_path: Path, traffic) -> None:
