@@ -51,7 +51,10 @@ def _timed(case: Case) -> tuple[float, float, str]:
     cpu = run_case(case).cpu_s
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     child = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
-    return cpu, child, hashlib.sha256(Path(case.path).read_bytes()).hexdigest()
+    path = Path(case.path)
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    path.unlink()  # a recording is never overwritten: the next repeat writes it again
+    return cpu, child, digest
 
 
 def _warm_up(out: str) -> None:
