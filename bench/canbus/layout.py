@@ -4,7 +4,9 @@ cantools encodes through ``bitstruct`` format strings and a generic per-signal l
 bench's DBC (little-endian integer signals, no multiplexing) the same bytes come from placing each signal's
 raw value at its start bit of the payload read as one little-endian integer. :class:`Layout` does that, with
 cantools' own conversions (:meth:`numeric_scaled_to_raw`, :meth:`raw_to_scaled`) for the scaling, so the values
-are cantools' to the last bit. :meth:`Layout.of` returns None for a message it cannot reproduce exactly
+are cantools' to the last bit; decoding evaluates cantools' ``raw_to_scaled`` expressions inline for its
+identity (``raw``) and linear (``raw * scale + offset``) conversions, the choice-less conversion a signal with a
+value table decodes through when choices are off. :meth:`Layout.of` returns None for a message it cannot reproduce exactly
 (big-endian or float signals, multiplexing): the codec then encodes and decodes through cantools.
 """
 from __future__ import annotations
@@ -13,6 +15,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from cantools.database.can import Message
+from cantools.database.conversion import (BaseConversion, IdentityConversion, LinearConversion,
+                                          LinearIntegerConversion, NamedSignalConversion)
 
 
 @dataclass(frozen=True, slots=True)
@@ -25,6 +29,9 @@ class _Field:
     high: int         #: largest raw value the field holds
     to_raw: Callable[[float], int | float]
     to_scaled: Callable[[int, bool], int | float]
+    identity: bool    #: raw_to_scaled returns the raw value itself
+    scale: int | float | None   #: raw_to_scaled is raw * scale + offset (None: neither, call to_scaled)
+    offset: int | float
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,7 +53,7 @@ class Layout:
             mask = (1 << s.length) - 1
             low, high = (-(1 << (s.length - 1)), (1 << (s.length - 1)) - 1) if s.is_signed else (0, mask)
             fields.append(_Field(s.name, s.start, mask, s.is_signed, low, high, s.conversion.numeric_scaled_to_raw,
-                                 s.conversion.raw_to_scaled))
+                                 s.conversion.raw_to_scaled, *_inline_scaling(s.conversion)))
         return cls(message.length, tuple(fields))
 
     def pack(self, values: Mapping[str, int | float]) -> bytes | None:
@@ -72,5 +79,24 @@ class Layout:
             raw = (packed >> f.shift) & f.mask
             if f.signed and raw > f.high:
                 raw -= f.mask + 1
-            out[f.name] = f.to_scaled(raw, False)
+            if f.identity:
+                out[f.name] = raw
+            elif f.scale is not None:
+                out[f.name] = raw * f.scale + f.offset
+            else:
+                out[f.name] = f.to_scaled(raw, False)
         return out
+
+
+def _inline_scaling(conversion: BaseConversion) -> tuple[bool, int | float | None, int | float]:
+    """(identity, scale, offset) of ``conversion.raw_to_scaled(raw, False)`` when it is cantools' identity or
+    linear conversion, or a value-table conversion delegating to one (cantools builds that delegate with its
+    factory from the same scale, offset and is_float, as here); else (False, None, 0): call it."""
+    if type(conversion) is NamedSignalConversion:
+        conversion = BaseConversion.factory(scale=conversion.scale, offset=conversion.offset, choices=None,
+                                            is_float=conversion.is_float)
+    if type(conversion) is IdentityConversion:
+        return True, None, 0
+    if type(conversion) in (LinearConversion, LinearIntegerConversion):
+        return False, conversion.scale, conversion.offset
+    return False, None, 0
