@@ -7,8 +7,13 @@
   diagnosis sweep) is computed once; the claim tests share the session's closed-loop suite, so they form one
   group; every test of the real-time mode is in one group, so no two run at once and each judges its own run's
   lateness beside one other worker, not beside another real-time run. The longest groups start first.
+- In a worker, lockstep runs record in the worker's own process (``BENCH_RECORDER_PROCESS=0``,
+  bench/run/assembly.py): the other worker already uses the other core, so a recorder child would only add its
+  imports; the recorder process has its own tests (tests/bench/recording/test_recording_process.py).
 """
 from __future__ import annotations
+
+import os
 
 import pytest
 from hypothesis_profiles import load_profile
@@ -19,6 +24,11 @@ load_profile()
 REALTIME_TESTS = "tests/bench/realtime/"
 #: a fixture whose tests must share one worker: the claim tests' closed-loop suite (tests/bench/analysis/conftest.py)
 SHARED_SESSION_FIXTURES = frozenset({"suite_metrics"})
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    if "PYTEST_XDIST_WORKER" in os.environ:
+        os.environ.setdefault("BENCH_RECORDER_PROCESS", "0")
 
 
 def _file(item: pytest.Item) -> str:
