@@ -214,6 +214,15 @@ class PeakSeekingParams:
         otherwise)
     probe_down_rate : relative setpoint fall rate [1/s] on an uncertain negative slope: the probe's
         counterpart, so that noise on the flat falling branch beyond the peak does not ratchet the setpoint up
+    probe_follow : the climb at walking pace: on an uncertain non-negative slope the set point rises at once to
+        the creepage's lower confidence bound when (a) the creepage's standard deviation exceeds the dither's
+        amplitude (the dither is lost in the noise: the slope cannot become confident, the wet start's first
+        2-3 s), (b) the wheel runs above the dither's high level (the low-speed loop, its gain in proportion
+        to the speed, does not pull the creepage down to the set point) and (c) the mu estimate is above its
+        low-pass (``curve_change_tau``) by more than ``protection.confidence`` of its standard deviations: the
+        force rises with the creepage the wheel has, so the peak lies beyond it. The probe alone climbs from
+        2.5 % at 1 /s, under the wheel's creepage; with it (claim lengths, seed 0) the wet start keeps 0.971
+        of the oracle (0.959 without) and sanding 0.978 (0.965); docs/controllers.md
     curve_change : a new creep curve: when the mu estimate departs from its low-pass (``curve_change_tau``) by
         more than this fraction of it [-], the slope estimator restarts empty. At a condition change (dry to
         leaves: mu 0.36 -> 0.10 in 0.2 s) the old sums read the fall of mu while the creepage rises as a steep
@@ -250,6 +259,7 @@ class PeakSeekingParams:
     probe_rate: float = 1.0
     probe_kappa_max: float = 0.3
     probe_down_rate: float = 0.5
+    probe_follow: bool = True
     curve_change: float = 0.25
     curve_change_tau: float = 1.0
     sweep_fall: float = 0.05
@@ -345,12 +355,14 @@ def uniform_shape_search(params: SlipControllerParams) -> SlipControllerParams:
     """``params`` with the setpoint search tuned for rail conditions that share ONE creep-curve shape scaled
     in mu (the plant's plain :class:`plant.drive.RailState` conditions of the scenarios before the condition
     library: Ertz's law, the peak at xi/mu = 0.046 ... 0.051): the setpoint scaled with mu from kappa 0.045,
-    within [0.3 %, 6 %], the probe up to kappa 0.055 and never down, no restart on a curve change (on one
+    within [0.3 %, 6 %], the probe up to kappa 0.055 and never down, no climb to the wheel's creepage (the
+    start on one shape lies at 0.5-1.4 %, where the probe alone reaches it), no restart on a curve change (on one
     shape a mu jump moves the scaled setpoint already), the slope forgotten over 1 s; the log-creepage rates
     are the absolute rates tuned for that plant (0.01 and 0.005 per second) at its dry peak, 1.4 %."""
     peak = dataclasses.replace(params.peak, setpoint_init=0.008, setpoint_min=0.003, setpoint_max=0.06,
                                mu_scaling=True, kappa_init=0.045, rate=0.7, gain=1.0, probe_rate=0.36,
-                               probe_kappa_max=0.055, probe_down_rate=0.0, curve_change=100.0)
+                               probe_kappa_max=0.055, probe_down_rate=0.0, probe_follow=False,
+                               curve_change=100.0)
     return dataclasses.replace(params, peak=peak, estimator=dataclasses.replace(params.estimator, slope_tau=1.0))
 
 T = TypeVar("T")

@@ -142,6 +142,24 @@ def test_setpoint_search_runs_in_log_creepage() -> None:
         _peak_rate(0.25, 0.5, 0.1, 0.02, params) / 0.02)
 
 
+def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_force_rises() -> None:
+    """probe_follow: the set point 2.5 %, the wheel at 6 % (its lower bound), the creepage std 1 % (walking
+    pace): the climb follows while mu rises (0.26 against a low-pass of 0.24, std 0.002) on an uncertain
+    non-negative slope; not when any one condition fails, nor in the one-shape tuning."""
+    from controller.slip_controller import _follows
+    params = SlipControllerParams()
+    base = dict(setpoint=0.025, xi_low=0.06, xi_std=0.01, mu=0.26, mu_std=0.002, mu_ref=0.24, slope=0.1,
+                slope_std=1.0)
+    assert _follows(**base, params=params)
+    for change in ({"xi_std": 0.001},                 # at speed: the dither is seen, the slope will tell
+                   {"xi_low": 0.027},                 # within the dither's high level: the loop holds it
+                   {"mu": 0.242},                     # mu not above its low-pass by 2 std: no rise seen
+                   {"slope": -0.1},                   # a falling slope
+                   {"slope": 2.0}):                   # a confident slope: the gradient rule moves it
+        assert not _follows(**{**base, **change}, params=params), change
+    assert not _follows(**base, params=uniform_shape_search(params))
+
+
 def test_oracle_setpoint_is_used_as_given() -> None:
     ctrl = SlipController()
     for k in range(50):
