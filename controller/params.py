@@ -222,7 +222,10 @@ class PeakSeekingParams:
         low-pass (``curve_change_tau``) by more than ``protection.confidence`` of its standard deviations: the
         force rises with the creepage the wheel has, so the peak lies beyond it. The probe alone climbs from
         2.5 % at 1 /s, under the wheel's creepage; with it (claim lengths, seed 0) the wet start keeps 0.971
-        of the oracle (0.959 without) and sanding 0.978 (0.965); docs/controllers.md
+        of the oracle (0.959 without) and sanding 0.978 (0.965). Off by default: on default-v2's dry start
+        (she-thermal, peak 1.76 %) the wheel at walking pace swings between 0.6 % and 13-19 % creepage while the
+        torque ramps up (mu rising), the rule reads that as a wheel running high and set the set point to 11 %
+        at 0.5 s: 44 % peak creepage, 1.52 s beyond 3x the optimum (0.36 s without it); docs/controllers.md
     curve_change : a new creep curve: when the mu estimate departs from its low-pass (``curve_change_tau``) by
         more than this fraction of it [-], the slope estimator restarts empty. At a condition change (dry to
         leaves: mu 0.36 -> 0.10 in 0.2 s) the old sums read the fall of mu while the creepage rises as a steep
@@ -259,7 +262,7 @@ class PeakSeekingParams:
     probe_rate: float = 1.0
     probe_kappa_max: float = 0.3
     probe_down_rate: float = 0.5
-    probe_follow: bool = True
+    probe_follow: bool = False
     curve_change: float = 0.25
     curve_change_tau: float = 1.0
     sweep_fall: float = 0.05

@@ -144,10 +144,11 @@ def test_setpoint_search_runs_in_log_creepage() -> None:
 
 def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_force_rises() -> None:
     """probe_follow: the set point 2.5 %, the wheel at 6 % (its lower bound), the creepage std 1 % (walking
-    pace): the climb follows while mu rises (0.26 against a low-pass of 0.24, std 0.002) on an uncertain
+    pace), the rule switched on: the climb follows while mu rises (0.26 against a low-pass of 0.24, std 0.002) on an uncertain
     non-negative slope; not when any one condition fails, nor in the one-shape tuning."""
     from controller.slip_controller import _follows
-    params = SlipControllerParams()
+    default = SlipControllerParams()
+    params = replace(default, peak=replace(default.peak, probe_follow=True))
     base = dict(setpoint=0.025, xi_low=0.06, xi_std=0.01, mu=0.26, mu_std=0.002, mu_ref=0.24, slope=0.1,
                 slope_std=1.0)
     assert _follows(**base, params=params)
@@ -158,6 +159,7 @@ def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_force
                    {"slope": 2.0}):                   # a confident slope: the gradient rule moves it
         assert not _follows(**{**base, **change}, params=params), change
     assert not _follows(**base, params=uniform_shape_search(params))
+    assert not _follows(**base, params=default)  # off by default (PeakSeekingParams.probe_follow)
 
 
 def test_oracle_setpoint_is_used_as_given() -> None:

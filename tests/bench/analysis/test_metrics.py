@@ -190,13 +190,11 @@ def test_the_drive_comes_back_from_the_recording_metadata() -> None:
 
 def test_slope_error_of_a_peak_seeking_run_and_none_for_a_baseline(tmp_path: Path) -> None:
     """Short lockstep runs at speed (high-speed-v2, 3 s): the peak-seeking controller's slope estimate is scored
-    against the true curve's slope over the samples with the loop engaged, seeds 0-2: measured 5.12, 7.61, 3.82
-    (mean 5.52) with the climb rule of the search (PeakSeekingParams.probe_follow: the heavy train's radar
-    noise at 50 m/s exceeds the dither, so the set point may follow the wheel up in the first second), 2.20,
-    4.95, 4.25 without it (1.25, 6.58, 4.48 before the rail-condition library). That is about the RMS of the
-    true slope itself over those samples (then 1.30, 6.57, 4.79; correlation of estimate and truth -0.10, 0.12,
-    0.07): in 3 s near the flat top the dither estimate says "near zero" and little more, so the bound holds
-    the figure, not a tracking quality. Scoring the samples before the loop
+    against the true curve's slope over the samples with the loop engaged, seeds 0-2: measured 2.20, 4.95, 4.25
+    (1.25, 6.58, 4.48 before the rail-condition library). That is about the RMS of the true slope itself over
+    those samples (then 1.30, 6.57, 4.79; correlation of
+    estimate and truth -0.10, 0.12, 0.07): in 3 s near the flat top the dither estimate says "near zero" and
+    little more, so the bound holds the figure, not a tracking quality. Scoring the samples before the loop
     engages (true slope ~30 on the linear part) gives 13.7-15.0. The constant-creepage baseline estimates no
     slope (None)."""
     from bench.run.assembly import run_lockstep
@@ -209,7 +207,7 @@ def test_slope_error_of_a_peak_seeking_run_and_none_for_a_baseline(tmp_path: Pat
 
     errors = [measured("peak-seeking", seed).slope_rms_error for seed in (0, 1, 2)]
     assert all(e is not None for e in errors), errors
-    assert 0.5 < min(errors) and max(errors) < 8.0 and float(np.mean(errors)) < 6.0, errors
+    assert 0.5 < min(errors) and max(errors) < 8.0 and float(np.mean(errors)) < 5.0, errors
     cc = measured("constant-creepage", 0)
     assert cc.slope_rms_error is None and "estimates no slope" in cc.slope_note
 
