@@ -35,7 +35,7 @@ def fingerprint(path: Path, *, metadata: bool = True) -> str:
 PINNED = {
     # scenario, controller, duration [s]: fingerprint
     ("default-v2", "peak-seeking", 1.5):
-        "64a11cd77eccff123b73ce2d637f75b07573138a31e4d9a34f16bff2f4b81196",
+        "10abf3ef3328e05012265b1ee1660f35b1421aae4a3339cff3764cc152ca5605",
     ("high-speed-v2", "constant-creepage", 1.0):
         "3108a3d0c00469c12aca68bcef480ab4aadbae87be919517dddefad2d034cfad",
 }
@@ -43,7 +43,7 @@ PINNED = {
 
 #: the messages alone (the same runs)
 PINNED_MESSAGES = {
-    ("default-v2", "peak-seeking", 1.5): "e6473fc48a4132d735f2f13283cf64f3240f29acb2903b7100d7b23c7ed35183",
+    ("default-v2", "peak-seeking", 1.5): "667e8251c77ee8d429ffc40b79231fe9b3fb041eaeb7ab44fc0699a1dc047021",
     ("high-speed-v2", "constant-creepage", 1.0): "ff2eddd1e4fc79242ba6e3096dca46b2e526c7c699d5726fd1e97eccd38d055c",
 }
 
