@@ -71,8 +71,11 @@ def test_unfinished_file_is_refused_by_the_reader_unless_allowed(tmp_path):
 
 
 #: runs python-can's logger main with a sender thread on the same virtual channel; Ctrl-C after the frames
+#: (SIGINT's default handler installed first: a process started in the background of a shell without job
+#: control inherits SIGINT ignored, and interrupt_main() would then do nothing)
 LOGGER_CHILD = """
-import _thread, sys, threading
+import _thread, signal, sys, threading
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import can, can.logger
 from log_traffic import cyclic_traffic
 frames = cyclic_traffic(0.05, seed=4)
