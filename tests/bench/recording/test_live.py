@@ -58,8 +58,9 @@ def test_a_websocket_client_receives_the_recordings_channels_and_payloads(tmp_pa
     advertised = {c["topic"]: (c["schemaName"], c["schemaEncoding"], c["schema"].encode(), c["encoding"])
                   for c in capture.channels.values()}
     assert advertised == {topic: (*schema, "json") for topic, schema in channels.items()}
-    received = sum(len(v) for v in capture.messages.values())
-    assert received >= 0.9 * sum(len(v) for v in messages.values())  # only what preceded a subscription is missed
+    # what preceded a subscription is missed, and how much that is depends on when the client's thread got to
+    # subscribe (under load: 660 of 1204 once, beside two CPU hogs); from its first message on, every topic's
+    # capture is the recorded tail without a gap
     for topic, got in capture.messages.items():
         assert got == messages[topic][len(messages[topic]) - len(got):], topic  # the recorded tail, byte for byte
     assert set(capture.messages) == {topic for topic, m in messages.items() if m}
