@@ -11,7 +11,8 @@ it imports the bench once, not once per task.
 
 * :class:`LocalExecutor` -- ``workers`` processes of a :class:`concurrent.futures.ProcessPoolExecutor`
   (``spawn`` start method: clean interpreters, no inherited threads or buses), or the calling process itself
-  when ``workers == 1``. A tqdm progress bar on stderr counts finished evaluations.
+  when ``workers == 1``. A tqdm progress bar on stderr counts finished evaluations. The workers start without
+  python-can's optional asammdf (:func:`_start_worker`): the runs record MCAP, never MF4.
 * :class:`DaskExecutor` -- ``distributed.Client(address)`` on a running scheduler (``tcp://host:8786``); the
   same tasks go to its workers, so a user who outgrows one machine starts ``dask scheduler`` and
   ``dask worker tcp://...`` on more machines (each with this project installed) and passes ``--dask ADDRESS``.
@@ -56,6 +57,15 @@ def start_order(tasks: Sequence[T], cost: Callable[[T], float] | None) -> list[i
     return sorted(range(len(tasks)), key=lambda i: -costs[i])
 
 
+def _start_worker() -> None:
+    """A local worker's first step, before it imports the bench: python-can's optional import of asammdf
+    (``can.io.mf4``: pandas, canmatrix, about 1 s of CPU per worker) made to fail, as
+    :func:`bench.cli.skip_mf4_support` does for the node processes. The tasks are lockstep runs, which record
+    MCAP and never read or write MF4."""
+    if "can" not in sys.modules:
+        sys.modules.setdefault("asammdf", None)  # type: ignore[arg-type]
+
+
 def _bar(total: int, desc: str, enabled: bool):
     from tqdm import tqdm
 
@@ -89,7 +99,7 @@ class LocalExecutor(_Closing):
 
     def _get_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers,
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_start_worker,
                                              mp_context=multiprocessing.get_context("spawn"))
         return self._pool
 

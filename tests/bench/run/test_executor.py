@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import sys
 
 from bench.run.executor import LocalExecutor, start_order
 
@@ -15,6 +16,13 @@ def _record(task: int) -> int:
 
 def _pid(task: int) -> int:
     return os.getpid()
+
+
+def _mf4_support(task: int) -> tuple[bool, bool]:
+    from bench.commands.compare import run_case  # noqa: F401  (what a compare task imports)
+    from bench.recording.mdf import mdf_available
+
+    return mdf_available(), "asammdf" in sys.modules and sys.modules["asammdf"] is not None
 
 
 def test_start_order_is_decreasing_cost_with_ties_in_task_order() -> None:
@@ -33,3 +41,9 @@ def test_two_workers_serve_every_task_without_a_process_per_task() -> None:
     with LocalExecutor(2, progress=False) as ex:
         pids = ex.map(_pid, list(range(8)), cost=lambda t: -t)
     assert len(set(pids)) <= 2 and os.getpid() not in pids
+
+
+def test_workers_start_without_python_cans_asammdf_import() -> None:
+    # a worker is a lockstep run's process: MCAP only, so it skips the optional MF4 import (about 1 s of CPU)
+    with LocalExecutor(2, progress=False) as ex:
+        assert ex.map(_mf4_support, [0, 1]) == [(False, False), (False, False)]
