@@ -13,14 +13,25 @@ A fenced block preceded by a marker line holds the real output of the marked com
 may share one block, separated by `` ; `` (``bench synth --out d.csv ; bench diagnose d.csv``); they run in one
 fresh temporary working directory, in order, each shown as ``$ COMMAND`` followed by its standard output.
 Only ``bench`` commands are run, in this process, through :func:`bench.cli.main`.
+
+A figure the block's commands draw is kept with a figure marker on the line before its image, anywhere after
+the block (up to the next output marker)::
+
+    <!-- figure: logs/compare/force_ratio_to_oracle.png -->
+    ![force ratio to the oracle](figures/compare-ratios.png)
+
+``bench docs`` copies the file the commands wrote (the marker's path, in their working directory) to the
+image's path (relative to the Markdown file), so the picture is the run the text beside it shows.
 """
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import os
 import re
 import shlex
+import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +42,8 @@ from plant.errors import BenchError
 
 MARKER = re.compile(r"^<!-- output(?P<long> \(long\))?: (?P<command>.+?) -->\s*$")
 FENCE = re.compile(r"^```[\w-]*\s*$")
+FIGURE = re.compile(r"^<!-- figure: (?P<source>\S+) -->\s*$")
+IMAGE = re.compile(r"^!\[[^\]]*\]\((?P<target>[^)\s]+)\)\s*$")
 NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?")
 SEPARATOR = " ; "
 
@@ -49,6 +62,8 @@ class Example:
     commands : the commands, each an argument list starting with ``bench``
     long : marked ``(long)``: regenerated, not checked by the drift test
     start, end : indices (0-based, in the text's lines) of the first content line and of the closing fence
+    figures : (file the commands write, in their working directory; the image's path in the Markdown) of each
+        figure marker after the block
     """
 
     line: int
@@ -56,6 +71,7 @@ class Example:
     long: bool
     start: int
     end: int
+    figures: tuple[tuple[str, str], ...] = ()
 
     @property
     def shown(self) -> str:
@@ -83,15 +99,26 @@ def find_examples(text: str, name: str = "<text>") -> list[Example]:
     Raises
     ------
     DocExampleError
-        a marker not followed on its next line by an opening fence, or a block without a closing fence.
+        a marker not followed on its next line by an opening fence, a block without a closing fence, or a
+        figure marker not after a block or not followed by an image line ``![...](PATH)``.
     """
     lines = text.split("\n")
-    examples = []
+    examples: list[Example] = []
     for i, line in enumerate(lines):
+        where = f"{name}:{i + 1}"
+        figure = FIGURE.match(line)
+        if figure:
+            image = IMAGE.match(lines[i + 1]) if i + 1 < len(lines) else None
+            if image is None:
+                raise DocExampleError(f"{where}: expected an image line ![...](PATH) after the figure marker")
+            if not examples:
+                raise DocExampleError(f"{where}: a figure marker needs an output marker's block above it")
+            last = examples[-1]
+            examples[-1] = dataclasses.replace(last, figures=(*last.figures, (figure["source"], image["target"])))
+            continue
         match = MARKER.match(line)
         if not match:
             continue
-        where = f"{name}:{i + 1}"
         if i + 1 >= len(lines) or not FENCE.match(lines[i + 1]):
             raise DocExampleError(f"{where}: expected a fenced block (```) on the line after the output marker")
         end = next((j for j in range(i + 2, len(lines)) if lines[j].strip() == "```"), None)
@@ -115,15 +142,19 @@ def run_bench(argv: tuple[str, ...]) -> tuple[int, str, str]:
 Runner = Callable[[tuple[str, ...]], tuple[int, str, str]]
 
 
-def example_output(example: Example, where: str, runner: Runner = run_bench) -> str:
+def example_output(example: Example, where: str, runner: Runner = run_bench, *,
+                   figure_dir: Path | None = None) -> str:
     """The block content of ``example``: each command as ``$ COMMAND`` and its standard output.
 
-    The commands run in a fresh temporary directory (the working directory is restored after).
+    The commands run in a fresh temporary directory (the working directory is restored after). With
+    ``figure_dir`` (the Markdown file's directory) the example's figures are copied there from what the
+    commands wrote, each to a partial file renamed at the end.
 
     Raises
     ------
     DocExampleError
-        a command exits non-zero (its last line of standard error is quoted).
+        a command exits non-zero (its last line of standard error is quoted), or a figure's file was not
+        written by the commands.
     """
     parts = []
     with tempfile.TemporaryDirectory(prefix="bench-docs-") as tmp, contextlib.chdir(tmp):
@@ -133,15 +164,29 @@ def example_output(example: Example, where: str, runner: Runner = run_bench) -> 
                 last = (err.strip().splitlines() or ["(no error output)"])[-1]
                 raise DocExampleError(f"{where}: `{shlex.join(argv)}` exited with {code}: {last}")
             parts.append(f"$ {shlex.join(argv)}\n{out.rstrip()}")
+        if figure_dir is not None:
+            for source, target in example.figures:
+                keep_figure(Path(tmp), source, Path(figure_dir) / target, where)
     return "\n".join(parts)
 
 
+def keep_figure(workdir: Path, source: str, target: Path, where: str) -> None:
+    """Copy ``workdir/source`` to ``target`` through a partial file (a failed copy leaves the old figure)."""
+    if not (workdir / source).is_file():
+        raise DocExampleError(f"{where}: the block's commands wrote no {source} (the figure marker's file)")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.with_name(target.name + ".partial")
+    shutil.copyfile(workdir / source, partial)
+    os.replace(partial, target)
+
+
 def render(text: str, name: str = "<text>", *, quick: bool = False, runner: Runner = run_bench,
-           progress: Callable[[str], None] | None = None) -> str:
+           progress: Callable[[str], None] | None = None, figure_dir: Path | None = None) -> str:
     """``text`` with every marked block's content replaced by its command's real output.
 
     ``quick`` leaves the ``(long)`` blocks as they are. ``progress`` is called with ``file:line command``
-    before each block runs.
+    before each block runs. ``figure_dir``: where the blocks' figures go (the Markdown file's directory;
+    None: they are not kept).
     """
     lines = text.split("\n")
     fresh = []
@@ -151,7 +196,7 @@ def render(text: str, name: str = "<text>", *, quick: bool = False, runner: Runn
         where = f"{name}:{example.line}"
         if progress:
             progress(f"{where} {example.shown}")
-        fresh.append((example, example_output(example, where, runner)))
+        fresh.append((example, example_output(example, where, runner, figure_dir=figure_dir)))
     for example, output in reversed(fresh):
         lines[example.start:example.end] = output.split("\n")
     return "\n".join(lines)

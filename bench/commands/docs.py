@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
         return 1 if stale else 0
     for path in files:
         text = path.read_text(encoding="utf-8")
-        fresh = render(text, str(path), quick=args.quick,
+        fresh = render(text, str(path), quick=args.quick, figure_dir=path.parent,
                        progress=lambda what: print(f"running {what}", file=sys.stderr, flush=True))
         if fresh != text:
             path.write_text(fresh, encoding="utf-8")

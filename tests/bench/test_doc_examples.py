@@ -67,11 +67,38 @@ def test_commands_of_one_block_share_a_fresh_working_directory():
     ("<!-- output: bench busload -->\n```\nnever closed\n", "<t>:1: the block after the output marker has no closing"),
     ("<!-- output: ls -l -->\n```\n```\n", "<t>:1: expected a command starting with 'bench', got 'ls -l'"),
     ("<!-- output: bench creep --law nope -->\n```\n```\n", "<t>:1: `bench creep --law nope` exited with 1: error:"),
+    ("<!-- figure: a.png -->\n![a](a.png)\n", "<t>:1: a figure marker needs an output marker's block above it"),
+    (BUSLOAD + "<!-- figure: a.png -->\nno image\n", "<t>:5: expected an image line ![...](PATH) after the figure"),
 ])
 def test_bad_markers_and_failing_commands_are_refused_naming_file_and_line(text, expected):
     with pytest.raises(DocExampleError) as err:
         render(text, "<t>")
     assert str(err.value).startswith(expected)
+
+
+FIGURE_PAGE = ("<!-- output: bench conditions plot Wet --out wet.png -->\n```\n```\n\nThe curves:\n\n"
+               "<!-- figure: wet.png -->\n![wet](figures/wet.png)\n")
+
+
+def test_a_figure_the_commands_draw_is_copied_beside_the_page(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text(FIGURE_PAGE, encoding="utf-8")
+    assert find_examples(FIGURE_PAGE)[0].figures == (("wet.png", "figures/wet.png"),)
+    code, out, _ = bench("docs", str(page))
+    assert code == 0 and f"updated {page}" in out
+    assert (tmp_path / "figures" / "wet.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["wet.png"]   # no partial file left
+    assert "$ bench conditions plot Wet --out wet.png" in page.read_text(encoding="utf-8")
+
+
+def test_a_figure_the_commands_did_not_write_is_refused_and_the_old_one_kept(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text(FIGURE_PAGE.replace("<!-- figure: wet.png", "<!-- figure: dry.png"), encoding="utf-8")
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "wet.png").write_bytes(b"old")
+    with pytest.raises(DocExampleError, match=r"page.md:1: the block's commands wrote no dry.png"):
+        render(page.read_text(encoding="utf-8"), str(page), figure_dir=tmp_path)
+    assert (tmp_path / "figures" / "wet.png").read_bytes() == b"old"
 
 
 def test_check_names_each_stale_block_and_exits_1(tmp_path):
