@@ -16,7 +16,7 @@ import json
 import re
 import struct
 import threading
-from collections import Counter
+import time
 from dataclasses import dataclass, field
 
 from websockets.exceptions import ConnectionClosed
@@ -24,8 +24,13 @@ from websockets.sync.client import connect
 
 SUBPROTOCOLS = ("foxglove.sdk.v1", "foxglove.websocket.v1")
 MESSAGE_DATA = 0x01
-#: subscriptions refused as "unknown channel" are sent again at most this many times per channel
-MAX_RETRIES = 5
+#: a subscription refused as "unknown channel" is sent again after this delay [s], doubled at each refusal up to
+#: RETRY_MAX_DELAY_S, for at most RETRY_FOR_S per channel: the server's registration of a channel it advertised
+#: can lag by more than five immediate retries on a busy machine (seen beside two CPU hogs: six refusals within
+#: milliseconds, then no subscription and no message)
+RETRY_DELAY_S = 0.01
+RETRY_MAX_DELAY_S = 0.5
+RETRY_FOR_S = 60.0
 _HEADER = struct.Struct("<BIQ")
 
 
@@ -48,7 +53,11 @@ class FoxgloveClient:
         self.capture.subprotocol = self._socket.subprotocol
         self._subscriptions: dict[int, str] = {}
         self._gone: set[int] = set()
-        self._retries: Counter[int] = Counter()
+        self._first_refusal: dict[int, float] = {}
+        self._delays: dict[int, float] = {}
+        self._timers: list[threading.Timer] = []
+        self._closing = False
+        self._subscribing = threading.Lock()  # the receiving thread and the retry timers both subscribe
         self._arrived = threading.Condition()
         self._thread = threading.Thread(target=self._loop, daemon=True)
         self._thread.start()
@@ -74,23 +83,41 @@ class FoxgloveClient:
             self._subscribe([channel["id"] for channel in message["channels"]])
         elif message.get("op") == "status":
             # foxglove-sdk may send an advertise before it accepts subscriptions to that channel ("attempted to
-            # subscribe to unknown channel: N"): subscribe again
+            # subscribe to unknown channel: N"): subscribe again a little later
             found = re.search(r"unknown channel(?: ID)?: (\d+)", message.get("message", ""), re.IGNORECASE)
             channel_id = int(found.group(1)) if found else None
-            if channel_id in self.capture.channels and channel_id not in self._gone \
-                    and self._retries[channel_id] < MAX_RETRIES:
-                self._retries[channel_id] += 1
-                self._subscribe([channel_id])
+            if channel_id in self.capture.channels and channel_id not in self._gone:
+                self._retry_later(channel_id)
         elif message.get("op") == "unadvertise":
             self._gone.update(message["channelIds"])
 
+    def _retry_later(self, channel_id: int) -> None:
+        now = time.monotonic()
+        if now - self._first_refusal.setdefault(channel_id, now) > RETRY_FOR_S:
+            return
+        delay = self._delays.get(channel_id, RETRY_DELAY_S)
+        self._delays[channel_id] = min(2 * delay, RETRY_MAX_DELAY_S)
+        timer = threading.Timer(delay, self._resubscribe, args=(channel_id,))
+        timer.daemon = True
+        self._timers.append(timer)
+        timer.start()
+
+    def _resubscribe(self, channel_id: int) -> None:
+        if self._closing or channel_id in self._gone:
+            return
+        try:
+            self._subscribe([channel_id])
+        except ConnectionClosed:
+            pass
+
     def _subscribe(self, channel_ids: list[int]) -> None:
-        subscriptions = []
-        for channel_id in channel_ids:
-            sub = len(self._subscriptions) + 1
-            self._subscriptions[sub] = self.capture.channels[channel_id]["topic"]
-            subscriptions.append({"id": sub, "channelId": channel_id})
-        self._socket.send(json.dumps({"op": "subscribe", "subscriptions": subscriptions}))
+        with self._subscribing:
+            subscriptions = []
+            for channel_id in channel_ids:
+                sub = len(self._subscriptions) + 1
+                self._subscriptions[sub] = self.capture.channels[channel_id]["topic"]
+                subscriptions.append({"id": sub, "channelId": channel_id})
+            self._socket.send(json.dumps({"op": "subscribe", "subscriptions": subscriptions}))
 
     def wait_for(self, topic: str, count: int, timeout_s: float = 120.0) -> bool:
         """Wait until ``count`` messages of ``topic`` arrived (the last ones may still be on the socket when the
@@ -100,6 +127,9 @@ class FoxgloveClient:
                                           timeout=timeout_s)
 
     def close(self) -> LiveCapture:
+        self._closing = True
+        for timer in self._timers:
+            timer.cancel()
         self._socket.close()
         self._thread.join(timeout=10)
         return self.capture

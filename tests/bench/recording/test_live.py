@@ -13,9 +13,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from foxglove_client import FoxgloveClient
+from foxglove_client import _HEADER, MESSAGE_DATA, FoxgloveClient
 from mcap.reader import make_reader
 from recording_traffic import load_small_dbc, mixed_traffic
+from websockets.sync.server import serve
 
 from bench.canbus.codec import Codec
 from bench.cli import main
@@ -176,3 +177,32 @@ def test_bench_replay_foxglove_serves_the_replayed_recording(tmp_path: Path, cap
     assert got == messages["/can/raw"][len(messages["/can/raw"]) - len(got):]  # the recorded payloads and times
     assert main(["replay", run.path, "--resimulate", "--foxglove"]) == 1  # no bus, nothing to serve
     assert "--foxglove: serves the frames replayed on a bus" in capsys.readouterr().err
+
+
+def test_the_client_subscribes_again_until_a_lagging_server_knows_the_channel() -> None:
+    # foxglove-sdk may advertise a channel before it accepts subscriptions to it; beside two CPU hogs it refused
+    # six immediate retries. A real WebSocket server on 127.0.0.1 here refuses the first 8 subscriptions (the
+    # client must keep trying, a little later each time), then sends one message on the subscription.
+    refusals = []
+
+    def handler(connection) -> None:
+        connection.send(json.dumps({"op": "advertise", "channels": [
+            {"id": 7, "topic": "/t", "encoding": "json", "schemaName": "s", "schema": "{}", "schemaEncoding": "jsonschema"}]}))
+        for text in connection:
+            sub = json.loads(text)["subscriptions"][0]
+            if len(refusals) < 8:
+                refusals.append(time.monotonic())
+                connection.send(json.dumps({"op": "status", "level": 2, "message": "unknown channel: 7"}))
+                continue
+            connection.send(_HEADER.pack(MESSAGE_DATA, sub["id"], 5) + b'{"x":1}')
+
+    with serve(handler, "127.0.0.1", 0) as server:
+        threading.Thread(target=server.serve_forever, daemon=True).start()
+        client = FoxgloveClient(f"ws://127.0.0.1:{server.socket.getsockname()[1]}")
+        try:
+            assert client.wait_for("/t", 1, timeout_s=30.0)
+        finally:
+            capture = client.close()
+            server.shutdown()
+    assert capture.messages["/t"] == [(5, b'{"x":1}')]
+    assert len(refusals) == 8 and refusals[-1] - refusals[0] >= 0.5  # not all at once: the delays doubled
