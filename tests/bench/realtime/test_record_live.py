@@ -37,26 +37,23 @@ def test_bench_record_serves_what_it_records(remote_server: RemoteServer, tmp_pa
     port = _free_port()
     recorder = NodeProcess("recorder", bench_command("record", "--interface", "remote", "--channel",
                                                      remote_server.url, "--out", str(tmp_path), "--name", "live.mcap",
-                                                     "--foxglove", f"127.0.0.1:{port}"), tmp_path)
+                                                     "--foxglove", f"127.0.0.1:{port}", "--foxglove-wait", "60"),
+                           tmp_path)
     bus = can.Bus(interface="remote", channel=remote_server.url)
     client = None
     try:
         recorder.start().wait_ready(300)
         client = FoxgloveClient(f"ws://127.0.0.1:{port}")  # the server is up before the node says ready
-        deadline = time.monotonic() + 30
-        while len(client.capture.channels) < 3 and time.monotonic() < deadline:
-            time.sleep(0.05)  # advertised and subscribed before the traffic starts
-        time.sleep(0.3)
-        for k in range(FRAMES):
+        for k in range(FRAMES):  # --foxglove-wait holds the first message until the client has subscribed
             bus.send(codec.message("WheelSpeed", {"WheelAngularSpeed": 0.01 * k}, counter=k % 16))
             time.sleep(CYCLE)
-        time.sleep(1.0)
+        served = client.wait_for("/can/raw", FRAMES, timeout_s=60)  # the last ones may still be on the socket
         code = recorder.stop(sig=signal.SIGINT, timeout=60)
     finally:
         bus.shutdown()
         stop_all([recorder])
         capture = client.close() if client is not None else None
-    assert code == 0
+    assert served and code == 0, recorder.log_tail()
     got = [data for _t, data in capture.messages["/can/raw"]]
     with open(tmp_path / "live.mcap", "rb") as f:
         recorded = [bytes(m.data) for _s, c, m in make_reader(f).iter_messages() if c.topic == "/can/raw"]

@@ -168,10 +168,12 @@ def test_bench_replay_foxglove_serves_the_replayed_recording(tmp_path: Path, cap
     command.start()
     client = _connect(f"ws://127.0.0.1:{port}")
     command.join(timeout=120)
-    time.sleep(0.3)
+    _channels, messages = recorded(Path(run.path))
+    # the command has sent everything; the last messages may still be on the socket (beside two CPU hogs 11 of
+    # 209 were, 0.3 s after the command ended)
+    client.wait_for("/can/raw", len(messages["/can/raw"]), timeout_s=30.0)
     capture = client.close()
     assert done == {"rc": 0}
-    _channels, messages = recorded(Path(run.path))
     got = capture.messages["/can/raw"]
     assert len(got) >= 0.9 * len(messages["/can/raw"])
     assert got == messages["/can/raw"][len(messages["/can/raw"]) - len(got):]  # the recorded payloads and times
