@@ -214,6 +214,20 @@ class PeakSeekingParams:
         otherwise)
     probe_down_rate : relative setpoint fall rate [1/s] on an uncertain negative slope: the probe's
         counterpart, so that noise on the flat falling branch beyond the peak does not ratchet the setpoint up
+    probe_noise, probe_elasticity : where the probe climbs [-]: on an uncertain non-negative slope the setpoint
+        climbs only where the creepage's standard deviation exceeds ``probe_noise`` times the dither's amplitude
+        (``dither`` * setpoint: at walking pace, where the dither is lost in the noise and the slope cannot
+        become confident), or where the estimate, though uncertain, puts the setpoint's elasticity s xi_sp/mu
+        above ``probe_elasticity`` times ``target_elasticity`` (far below the peak: leaves at 30 m/s read
+        1.0 +- 1.5 at 1.9 % against a 6 % peak, elasticity 0.2); elsewhere it holds and the dither decides.
+        Where the dither is seen, an uncertain slope means the top (the slope near 0) or a loop that does not
+        hold the setpoint, and the probe did harm there: on the wet top at speed it climbed past the peak
+        until the slope turned confidently negative, a sawtooth of the setpoint between 4 % and 20 %; on the
+        sanded rail at 40 m/s (mixed-v1, 75-85 s), while the loop cycled between Adhesion and PeakSeeking with
+        the slope sums nearly empty (0.15 +- 44), it ratcheted the setpoint from 6.4 % to 14 % against a 2-3 %
+        peak (1.36 s beyond 3x the optimum). With 1.0 and 2.0 (full durations, seed 0) the worst force ratio
+        to the oracle went from 0.962 to 0.978 and the spin from 1.36 s to 0 (docs/controllers.md);
+        ``probe_noise`` 0: the probe climbs everywhere, as before
     probe_follow : the climb at walking pace: on an uncertain non-negative slope the set point rises at once to
         the creepage's lower confidence bound when (a) the creepage's standard deviation exceeds the dither's
         amplitude (the dither is lost in the noise: the slope cannot become confident, the wet start's first
@@ -262,6 +276,8 @@ class PeakSeekingParams:
     probe_rate: float = 1.0
     probe_kappa_max: float = 0.3
     probe_down_rate: float = 0.5
+    probe_noise: float = 1.0
+    probe_elasticity: float = 2.0
     probe_follow: bool = False
     curve_change: float = 0.25
     curve_change_tau: float = 1.0
@@ -277,6 +293,7 @@ class PeakSeekingParams:
                       "mu_scale_min": (1e-3, 1.0, ""), "rate": (0.0, 10.0, "1/s"), "gain": (0.0, 100.0, ""),
                       "slope_deadband": (0.0, 100.0, ""), "probe_rate": (0.0, 10.0, "1/s"),
                       "probe_kappa_max": (1e-4, 1.0, ""), "probe_down_rate": (0.0, 10.0, "1/s"),
+                      "probe_noise": (0.0, 100.0, ""), "probe_elasticity": (0.0, 100.0, ""),
                       "curve_change": (0.0, 100.0, ""), "curve_change_tau": (1e-3, 100.0, "s"),
                       "target_elasticity": (0.0, 1.0, ""), "dither": (0.0, 0.9, ""),
                       "dither_period": (1e-3, 100.0, "s"), "engage_ratio": (0.0, 1.0, ""),
@@ -364,7 +381,7 @@ def uniform_shape_search(params: SlipControllerParams) -> SlipControllerParams:
     are the absolute rates tuned for that plant (0.01 and 0.005 per second) at its dry peak, 1.4 %."""
     peak = dataclasses.replace(params.peak, setpoint_init=0.008, setpoint_min=0.003, setpoint_max=0.06,
                                mu_scaling=True, kappa_init=0.045, rate=0.7, gain=1.0, probe_rate=0.36,
-                               probe_kappa_max=0.055, probe_down_rate=0.0, probe_follow=False,
+                               probe_kappa_max=0.055, probe_down_rate=0.0, probe_noise=0.0, probe_follow=False,
                                curve_change=100.0)
     return dataclasses.replace(params, peak=peak, estimator=dataclasses.replace(params.estimator, slope_tau=1.0))
 

@@ -197,18 +197,31 @@ def _pi(setpoint: float, integrator: float, xi: float, speed: float, slope: floa
                         ramp_below=setpoint * (1.0 - params.peak.dither))
 
 
-def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, params: SlipControllerParams) -> float:
+def _probes(xi_std: float, elasticity: float, setpoint: float, params: SlipControllerParams) -> bool:
+    """Whether the probe may climb on an uncertain non-negative slope: where the creepage's std ``xi_std`` [-]
+    exceeds ``probe_noise`` times the dither's amplitude at ``setpoint`` (walking pace: the dither is lost in
+    the noise), or where the estimate's ``elasticity`` [-] is above ``probe_elasticity`` times the target (far
+    below the peak); not where the dither is seen near the top (``PeakSeekingParams.probe_noise``)."""
+    pk = params.peak
+    return (xi_std > pk.probe_noise * pk.dither * setpoint
+            or elasticity > pk.probe_elasticity * pk.target_elasticity)
+
+
+def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, xi_std: float,
+               params: SlipControllerParams) -> float:
     """Setpoint rate [1/s] from the slope estimate, a search in log-creepage: d ln(xi_sp)/dt is
     ``gain * (elasticity - target_elasticity)`` within +-``rate`` on a confident slope (elasticity
-    s xi_sp / mu = d ln mu / d ln xi), ``+probe_rate`` on an uncertain non-negative slope below
-    ``probe_kappa_max``, 0 on an uncertain negative one."""
+    s xi_sp / mu = d ln mu / d ln xi), ``+probe_rate`` on an uncertain positive slope below ``probe_kappa_max``
+    where the probe is needed (:func:`_probes`, the creepage's std ``xi_std`` [-]), ``-probe_down_rate`` on an
+    uncertain negative one, 0 otherwise."""
     pk = params.peak
+    elasticity = slope * setpoint / max(abs(mu), pk.mu_scale_min)
     if abs(slope) <= pk.slope_deadband * slope_std:      # probe upward on an uncertain non-negative slope,
         below = setpoint / _setpoint_scale(mu, params) < pk.probe_kappa_max       # up to the prior's bound
         if slope < 0.0:
             return -pk.probe_down_rate * setpoint
-        return pk.probe_rate * setpoint if slope > 0.0 and below else 0.0
-    elasticity = slope * setpoint / max(abs(mu), pk.mu_scale_min)
+        climbs = slope > 0.0 and below and _probes(xi_std, elasticity, setpoint, params)
+        return pk.probe_rate * setpoint if climbs else 0.0
     return float(clip_scalar(pk.gain * (elasticity - pk.target_elasticity), -pk.rate, pk.rate)) * setpoint
 
 
@@ -370,7 +383,7 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
         torque, integ = _pi(held, integ, xi, speed, s_sched, demand, params,
                             dither=0.0 if external else _dither(state.time, params))
         if not external:
-            sp = float(clip_scalar(sp + _peak_rate(mu, s_hat, s_std, sp, params) * dt, pk.setpoint_min,
+            sp = float(clip_scalar(sp + _peak_rate(mu, s_hat, s_std, sp, xi_std, params) * dt, pk.setpoint_min,
                                    pk.setpoint_max))
             if _follows(sp, xi_low, xi_std, mu, _sqrt(float(p[MU, MU])), mu_ref, s_hat, s_std, params):
                 sp = float(min(xi_low, pk.setpoint_max))    # the climb takes the creepage the wheel has

@@ -69,8 +69,8 @@ def test_probe_stops_at_its_kappa_bound() -> None:
     p = uniform_shape_search(SlipControllerParams())
     mu, kmax = 0.3, p.peak.probe_kappa_max
     sp = 0.9 * kmax * mu
-    assert _peak_rate(mu, 1.0, 5.0, sp, p) == pytest.approx(p.peak.probe_rate * sp)
-    assert _peak_rate(mu, 1.0, 5.0, 1.1 * kmax * mu, p) == 0.0
+    assert _peak_rate(mu, 1.0, 5.0, sp, 1e-4, p) == pytest.approx(p.peak.probe_rate * sp)
+    assert _peak_rate(mu, 1.0, 5.0, 1.1 * kmax * mu, 1e-4, p) == 0.0
 
 
 def test_flat_falling_branch_moves_the_setpoint_down() -> None:
@@ -78,5 +78,5 @@ def test_flat_falling_branch_moves_the_setpoint_down() -> None:
     setpoint at least at gain * target_elasticity * setpoint."""
     p = SlipControllerParams()
     sp = 0.045
-    rate = _peak_rate(0.32, -1.0, 0.2, sp, p)
+    rate = _peak_rate(0.32, -1.0, 0.2, sp, 1e-4, p)
     assert rate <= -p.peak.gain * p.peak.target_elasticity * sp

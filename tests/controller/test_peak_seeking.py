@@ -126,20 +126,40 @@ def test_traction_comes_back_after_the_patch(patch) -> None:
 
 
 def test_setpoint_search_runs_in_log_creepage() -> None:
-    """In the deadband the probe climbs at probe_rate * setpoint on a non-negative estimate and falls at
-    probe_down_rate * setpoint on a negative one; a confident slope moves it at gain * (elasticity - target)
-    in log-creepage, within +-rate: the same relative rate at 2 % and at 12 %."""
+    """In the deadband the probe climbs at probe_rate * setpoint on a non-negative estimate (at walking pace:
+    the creepage's std, 1 %, above the dither's amplitude) and falls at probe_down_rate * setpoint on a
+    negative one; a confident slope moves it at gain * (elasticity - target) in log-creepage, within +-rate:
+    the same relative rate at 2 % and at 12 %, whatever the creepage's std."""
     from controller.slip_controller import _peak_rate
     params = SlipControllerParams()
     pk = params.peak
-    assert _peak_rate(0.3, -1.0, 5.0, 0.015, params) == pytest.approx(-pk.probe_down_rate * 0.015)
-    assert _peak_rate(0.3, 1.0, 5.0, 0.015, params) == pytest.approx(pk.probe_rate * 0.015)
-    assert _peak_rate(0.3, -20.0, 5.0, 0.015, params) == pytest.approx(-pk.rate * 0.015)
+    assert _peak_rate(0.3, -1.0, 5.0, 0.015, 0.01, params) == pytest.approx(-pk.probe_down_rate * 0.015)
+    assert _peak_rate(0.3, 1.0, 5.0, 0.015, 0.01, params) == pytest.approx(pk.probe_rate * 0.015)
+    assert _peak_rate(0.3, -20.0, 5.0, 0.015, 0.01, params) == pytest.approx(-pk.rate * 0.015)
     elasticity = 0.5 * 0.02 / 0.25
-    assert _peak_rate(0.25, 0.5, 0.1, 0.02, params) == pytest.approx(
-        pk.gain * (elasticity - pk.target_elasticity) * 0.02)
-    assert _peak_rate(0.25, 0.5 / 6, 0.01, 0.12, params) / 0.12 == pytest.approx(
-        _peak_rate(0.25, 0.5, 0.1, 0.02, params) / 0.02)
+    for xi_std in (1e-4, 0.01):
+        assert _peak_rate(0.25, 0.5, 0.1, 0.02, xi_std, params) == pytest.approx(
+            pk.gain * (elasticity - pk.target_elasticity) * 0.02)
+        assert _peak_rate(0.25, 0.5 / 6, 0.01, 0.12, xi_std, params) / 0.12 == pytest.approx(
+            _peak_rate(0.25, 0.5, 0.1, 0.02, xi_std, params) / 0.02)
+
+
+def test_the_probe_climbs_only_where_the_dither_is_lost_or_the_peak_far() -> None:
+    """PeakSeekingParams.probe_noise: on an uncertain positive slope (0.5 +- 1) at a 10 % set point on the wet
+    top (mu 0.25: elasticity 0.05 x 0.10 / 0.25 = 0.02) the probe climbs at walking pace (the creepage's std 1.5 %,
+    above the dither's 1 %) and holds at speed (std 0.1 %), where the dither will tell; at speed it still
+    climbs far below the peak (leaves at 30 m/s: 1.0 +- 1.5 at 1.9 %, mu 0.097: elasticity 0.2, above twice
+    the target); probe_noise 0 climbs everywhere, as before; a negative estimate probes down everywhere."""
+    from controller.slip_controller import _peak_rate
+    params = SlipControllerParams()
+    pk = params.peak
+    assert _peak_rate(0.25, 0.05, 1.0, 0.10, 0.015, params) == pytest.approx(pk.probe_rate * 0.10)
+    assert _peak_rate(0.25, 0.05, 1.0, 0.10, 0.001, params) == 0.0
+    assert _peak_rate(0.097, 1.0, 1.5, 0.019, 0.001, params) == pytest.approx(pk.probe_rate * 0.019)
+    assert _peak_rate(0.097, 0.25, 1.5, 0.019, 0.001, params) == 0.0          # elasticity 0.05: near the top
+    everywhere = replace(params, peak=replace(pk, probe_noise=0.0))
+    assert _peak_rate(0.25, 0.05, 1.0, 0.10, 0.001, everywhere) == pytest.approx(pk.probe_rate * 0.10)
+    assert _peak_rate(0.25, -0.05, 1.0, 0.10, 0.001, params) == pytest.approx(-pk.probe_down_rate * 0.10)
 
 
 def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_force_rises() -> None:
