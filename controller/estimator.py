@@ -35,6 +35,7 @@ regularises the ratio while the sums are empty.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -383,6 +384,15 @@ def dither_slope_step(state: DitherSlopeState, z: float, xi: float, mu: float, e
     e = dmu - s_prev * dxi
     return DitherSlopeState(history=history, head=head, count=count, num=lam * state.num + dz * dmu,
                             den=lam * state.den + dz * dxi, err=lam * lam * state.err + (dz * e) ** 2)
+
+
+def dither_ring_range(state: DitherSlopeState) -> float:
+    """Range (max - min) of the creepage estimate over the ring's last m steps [-] (half a dither period of
+    consecutive active steps); inf until the ring is full."""
+    if state.count < state.history.shape[0]:
+        return math.inf
+    xi = state.history[:, 1]
+    return float(xi.max() - xi.min())
 
 
 def dither_slope(state: DitherSlopeState, est: EstimatorParams) -> tuple[float, float]:

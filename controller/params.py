@@ -228,18 +228,21 @@ class PeakSeekingParams:
         peak (1.36 s beyond 3x the optimum). With 1.0 and 2.0 (full durations, seed 0) the worst force ratio
         to the oracle went from 0.962 to 0.978 and the spin from 1.36 s to 0 (docs/controllers.md);
         ``probe_noise`` 0: the probe climbs everywhere, as before
-    probe_follow : the climb at walking pace: on an uncertain non-negative slope the set point rises at once to
-        the creepage's lower confidence bound when (a) the creepage's standard deviation exceeds the dither's
-        amplitude (the dither is lost in the noise: the slope cannot become confident, the wet start's first
-        2-3 s), (b) the wheel runs above the dither's high level (the low-speed loop, its gain in proportion
-        to the speed, does not pull the creepage down to the set point) and (c) the mu estimate is above its
-        low-pass (``curve_change_tau``) by more than ``protection.confidence`` of its standard deviations: the
-        force rises with the creepage the wheel has, so the peak lies beyond it. The probe alone climbs from
-        2.5 % at 1 /s, under the wheel's creepage; with it (claim lengths, seed 0) the wet start keeps 0.971
-        of the oracle (0.959 without) and sanding 0.978 (0.965). Off by default: on default-v2's dry start
-        (she-thermal, peak 1.76 %) the wheel at walking pace swings between 0.6 % and 13-19 % creepage while the
-        torque ramps up (mu rising), the rule reads that as a wheel running high and set the set point to 11 %
-        at 0.5 s: 44 % peak creepage, 1.52 s beyond 3x the optimum (0.36 s without it); docs/controllers.md
+    probe_follow, follow_steady : the climb at walking pace: on an uncertain non-negative slope the set point
+        rises at once to the creepage's lower confidence bound when (a) the creepage's standard deviation
+        exceeds the dither's amplitude (the dither is lost in the noise: the slope cannot become confident, the
+        wet start's first 2-3 s), (b) the wheel runs above the dither's high level (the low-speed loop, its gain
+        in proportion to the speed, does not pull the creepage down to the set point) and (c) the wheel is held
+        there: the creepage estimate's range over the last half dither period is below ``follow_steady`` of its
+        standard deviations [-]. On the wet start the wheel sits at 5.5-7 % under a 2.5 % set point for a
+        second while the peak lies at 16-18 %; the probe alone climbs from 2.5 % at 1 /s, under the wheel's
+        creepage. (c) was first "the mu estimate above its 1 s low-pass by 2 of its standard deviations" (the
+        force rises): on default-v2's dry start (she-thermal, peak 1.76 %) the torque ramp of Adhesion raised mu
+        above its lagging low-pass while the wheel spun up from 2 % to 19 % in 0.05 s, the rule set the set
+        point to 9-11 % and the run reached 44 % creepage, 1.52 s beyond 3x the optimum (0.36 s without it),
+        so the rule was off. A wheel spinning up is not steady, and default-v2 runs as without the rule (spin
+        0.27 s). With 2.0 (full durations, seed 0): wet start 0.985 -> 0.990, wet-to-dry 0.978 -> 0.984, the
+        other five unchanged; claim lengths: wet start 0.968 -> 0.980 (docs/controllers.md)
     curve_change : a new creep curve: when the mu estimate departs from its low-pass (``curve_change_tau``) by
         more than this fraction of it [-], the slope estimator restarts empty. At a condition change (dry to
         leaves: mu 0.36 -> 0.10 in 0.2 s) the old sums read the fall of mu while the creepage rises as a steep
@@ -278,7 +281,8 @@ class PeakSeekingParams:
     probe_down_rate: float = 0.5
     probe_noise: float = 1.0
     probe_elasticity: float = 2.0
-    probe_follow: bool = False
+    probe_follow: bool = True
+    follow_steady: float = 2.0
     curve_change: float = 0.25
     curve_change_tau: float = 1.0
     sweep_fall: float = 0.05
@@ -294,6 +298,7 @@ class PeakSeekingParams:
                       "slope_deadband": (0.0, 100.0, ""), "probe_rate": (0.0, 10.0, "1/s"),
                       "probe_kappa_max": (1e-4, 1.0, ""), "probe_down_rate": (0.0, 10.0, "1/s"),
                       "probe_noise": (0.0, 100.0, ""), "probe_elasticity": (0.0, 100.0, ""),
+                      "follow_steady": (0.0, 100.0, ""),
                       "curve_change": (0.0, 100.0, ""), "curve_change_tau": (1e-3, 100.0, "s"),
                       "target_elasticity": (0.0, 1.0, ""), "dither": (0.0, 0.9, ""),
                       "dither_period": (1e-3, 100.0, "s"), "engage_ratio": (0.0, 1.0, ""),

@@ -21,10 +21,11 @@ Per controller step (``params.dt``, 5 ms):
      anti-windup between 0 and the demand) holds the dithered setpoint; the
      setpoint moves toward the adhesion maximum in log-creepage (the peak lies anywhere from 2 % to 20 %
      between rail conditions): d ln(xi_sp)/dt = gain * (elasticity - target) on a confident slope, at most
-     ``peak.rate``; on an uncertain one it probes up (non-negative estimate) or down (negative), within
-     [setpoint_min, setpoint_max]; at walking pace, where the dither is lost in the creepage noise and the
-     loop does not hold the set point, the set point climbs at once to the creepage the wheel runs at while
-     the mu estimate rises (``peak.probe_follow``). The scheme is the steepest-gradient maximum-adhesion tracking of the
+     ``peak.rate``; on an uncertain one it probes up (a non-negative estimate, where the dither is lost in the
+     creepage noise or the estimate puts the set point far below the peak: ``peak.probe_noise``) or down
+     (negative), within [setpoint_min, setpoint_max]; at walking pace, where the dither is lost in the noise
+     and the loop does not hold the set point, the set point climbs at once to the creepage the wheel is held
+     at (``peak.probe_follow``). The scheme is the steepest-gradient maximum-adhesion tracking of the
      literature (the gradient dmu/dxi estimated from a perturbation, here the square-wave dither with an
      instrumental-variable estimate; A. F. Abouzeid et al., "Advanced Maximum Adhesion Tracking Strategies in
      Railway Traction Drives", arXiv:2406.13650, 2024, compare it with perturb-and-observe), with a
@@ -64,8 +65,8 @@ import numpy as np
 
 from .creepage_loop import scheduled_pi
 from .estimator import (MU, SPEED, DitherSlopeState, EstimatorInputs, FilterMatrices, clip_scalar, creepage,
-                        dither_lag_steps, dither_slope, dither_slope_init, dither_slope_step, filter_matrices,
-                        initial_state, reseed)
+                        dither_lag_steps, dither_ring_range, dither_slope, dither_slope_init, dither_slope_step,
+                        filter_matrices, initial_state, reseed)
 from .estimator import step as estimator_step
 from .params import SlipControllerParams
 from .torsional_damping import DampingState, centre_speed, damping_step
@@ -225,17 +226,17 @@ def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, xi_st
     return float(clip_scalar(pk.gain * (elasticity - pk.target_elasticity), -pk.rate, pk.rate)) * setpoint
 
 
-def _follows(setpoint: float, xi_low: float, xi_std: float, mu: float, mu_std: float, mu_ref: float,
-             slope: float, slope_std: float, params: SlipControllerParams) -> bool:
+def _follows(setpoint: float, xi_low: float, xi_std: float, xi_range: float, slope: float, slope_std: float,
+             params: SlipControllerParams) -> bool:
     """Whether the search's set point [-] climbs at once to the creepage's lower confidence bound ``xi_low``
     (``peak.probe_follow``): where the dither is lost in the creepage noise (``xi_std`` above the dither's
     amplitude, at walking pace), the slope estimate is uncertain and non-negative, the wheel runs above the
-    dither's high level (``xi_low`` > setpoint * (1 + dither): the loop does not hold the set point) and the
-    mu estimate, by more than ``confidence`` of its standard deviations ``mu_std``, is above its low-pass
-    ``mu_ref`` (the force rises). Creepage and mu are the filter's estimates [-]."""
-    pk, conf = params.peak, params.protection.confidence
+    dither's high level (``xi_low`` > setpoint * (1 + dither): the loop does not hold the set point) and is
+    held there (``xi_range``, the creepage estimate's range over the last half dither period, below
+    ``follow_steady`` * ``xi_std``: not a wheel spinning up). Creepages are the filter's estimates [-]."""
+    pk = params.peak
     return (pk.probe_follow and xi_std > pk.dither * setpoint and xi_low > setpoint * (1.0 + pk.dither)
-            and mu - conf * mu_std > mu_ref and 0.0 <= slope <= pk.slope_deadband * slope_std)
+            and xi_range < pk.follow_steady * xi_std and 0.0 <= slope <= pk.slope_deadband * slope_std)
 
 
 class _Received(NamedTuple):
@@ -385,7 +386,7 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
         if not external:
             sp = float(clip_scalar(sp + _peak_rate(mu, s_hat, s_std, sp, xi_std, params) * dt, pk.setpoint_min,
                                    pk.setpoint_max))
-            if _follows(sp, xi_low, xi_std, mu, _sqrt(float(p[MU, MU])), mu_ref, s_hat, s_std, params):
+            if _follows(sp, xi_low, xi_std, dither_ring_range(slope_state), s_hat, s_std, params):
                 sp = float(min(xi_low, pk.setpoint_max))    # the climb takes the creepage the wheel has
             kappa = sp / scale
         if torque >= demand and xi < pk.engage_ratio * sp:

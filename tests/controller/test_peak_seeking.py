@@ -162,24 +162,38 @@ def test_the_probe_climbs_only_where_the_dither_is_lost_or_the_peak_far() -> Non
     assert _peak_rate(0.25, -0.05, 1.0, 0.10, 0.001, params) == pytest.approx(-pk.probe_down_rate * 0.10)
 
 
-def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_force_rises() -> None:
+def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_wheel_is_held() -> None:
     """probe_follow: the set point 2.5 %, the wheel at 6 % (its lower bound), the creepage std 1 % (walking
-    pace), the rule switched on: the climb follows while mu rises (0.26 against a low-pass of 0.24, std 0.002) on an uncertain
-    non-negative slope; not when any one condition fails, nor in the one-shape tuning."""
+    pace), the creepage estimate within 1 % over the last half dither period (the wet start's wheel held by
+    the low-speed loop): the climb follows on an uncertain non-negative slope; not when any one condition
+    fails (a wheel spinning up from 2 % to 11 % in the window: default-v2's dry start), nor in the one-shape
+    tuning or with the rule off."""
     from controller.slip_controller import _follows
-    default = SlipControllerParams()
-    params = replace(default, peak=replace(default.peak, probe_follow=True))
-    base = dict(setpoint=0.025, xi_low=0.06, xi_std=0.01, mu=0.26, mu_std=0.002, mu_ref=0.24, slope=0.1,
-                slope_std=1.0)
+    params = SlipControllerParams()
+    base = dict(setpoint=0.025, xi_low=0.06, xi_std=0.01, xi_range=0.01, slope=0.1, slope_std=1.0)
     assert _follows(**base, params=params)
-    for change in ({"xi_std": 0.001},                 # at speed: the dither is seen, the slope will tell
+    for change in ({"xi_std": 0.001, "xi_range": 0.001},   # at speed: the dither is seen, the slope will tell
                    {"xi_low": 0.027},                 # within the dither's high level: the loop holds it
-                   {"mu": 0.242},                     # mu not above its low-pass by 2 std: no rise seen
+                   {"xi_range": 0.09},                # the wheel spins up: not held
+                   {"xi_range": float("inf")},        # the window not yet full
                    {"slope": -0.1},                   # a falling slope
                    {"slope": 2.0}):                   # a confident slope: the gradient rule moves it
         assert not _follows(**{**base, **change}, params=params), change
     assert not _follows(**base, params=uniform_shape_search(params))
-    assert not _follows(**base, params=default)  # off by default (PeakSeekingParams.probe_follow)
+    assert not _follows(**base, params=replace(params, peak=replace(params.peak, probe_follow=False)))
+
+
+def test_the_ring_range_is_the_creepage_spread_of_a_full_window() -> None:
+    """dither_ring_range: inf until half a dither period of active steps is in the ring, then the range of
+    the creepage estimates in it; an inactive step empties the ring."""
+    from controller.estimator import dither_ring_range
+    est = EstimatorParams()
+    state = dither_slope_init(4)
+    for k, xi in enumerate((0.05, 0.06, 0.055, 0.052, 0.058)):
+        assert dither_ring_range(state) == (float("inf") if k < 4 else pytest.approx(0.01))
+        state = dither_slope_step(state, 0.0, xi, 0.25, est)
+    assert dither_ring_range(state) == pytest.approx(0.008)
+    assert dither_ring_range(dither_slope_step(state, 0.0, 0.05, 0.25, est, active=False)) == float("inf")
 
 
 def test_oracle_setpoint_is_used_as_given() -> None:
