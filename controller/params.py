@@ -228,10 +228,10 @@ class PeakSeekingParams:
         peak (1.36 s beyond 3x the optimum). With 1.0 and 2.0 (full durations, seed 0) the worst force ratio
         to the oracle went from 0.962 to 0.978 and the spin from 1.36 s to 0 (docs/controllers.md);
         ``probe_noise`` 0: the probe climbs everywhere, as before
-    probe_follow, follow_steady : the climb at walking pace: on an uncertain non-negative slope the set point
-        rises at once to the creepage's lower confidence bound when (a) the creepage's standard deviation
-        exceeds the dither's amplitude (the dither is lost in the noise: the slope cannot become confident, the
-        wet start's first 2-3 s), (b) the wheel runs above the dither's high level (the low-speed loop, its gain
+    probe_follow, follow_steady : the climb at walking pace: on an uncertain slope the set point rises at once
+        to the creepage's lower confidence bound when (a) the creepage's standard deviation exceeds the
+        dither's amplitude (the dither is lost in the noise: the slope cannot become confident, the wet
+        start's first 2-3 s), (b) the wheel runs above the dither's high level (the low-speed loop, its gain
         in proportion to the speed, does not pull the creepage down to the set point) and (c) the wheel is held
         there: the creepage estimate's range over the last half dither period is below ``follow_steady`` of its
         standard deviations [-]. On the wet start the wheel sits at 5.5-7 % under a 2.5 % set point for a
@@ -241,8 +241,12 @@ class PeakSeekingParams:
         above its lagging low-pass while the wheel spun up from 2 % to 19 % in 0.05 s, the rule set the set
         point to 9-11 % and the run reached 44 % creepage, 1.52 s beyond 3x the optimum (0.36 s without it),
         so the rule was off. A wheel spinning up is not steady, and default-v2 runs as without the rule (spin
-        0.27 s). With 2.0 (full durations, seed 0): wet start 0.985 -> 0.990, wet-to-dry 0.978 -> 0.984, the
-        other five unchanged; claim lengths: wet start 0.968 -> 0.980 (docs/controllers.md)
+        0.27 s). The slope's sign does not enter: where the dither is lost in the noise it is the noise's (the
+        wet start with seed 1: -0.1 +- 1.9 at 0.52 s, and a macro-slip trip at 0.57 s with the set point still
+        at 2.5 % cost 0.04 of the oracle's force). With 2.0 (full durations, force over the oracle's): wet
+        start 0.985 -> 0.989 (seed 0), 0.947 -> 0.989 (seed 1), wet-to-dry 0.978 -> 0.988 (seed 0), 0.956 ->
+        0.971 (seed 1), the other five within 0.002; claim lengths: wet start 0.968 -> 0.978
+        (docs/controllers.md)
     curve_change : a new creep curve: when the mu estimate departs from its low-pass (``curve_change_tau``) by
         more than this fraction of it [-], the slope estimator restarts empty. At a condition change (dry to
         leaves: mu 0.36 -> 0.10 in 0.2 s) the old sums read the fall of mu while the creepage rises as a steep

@@ -230,13 +230,14 @@ def _follows(setpoint: float, xi_low: float, xi_std: float, xi_range: float, slo
              params: SlipControllerParams) -> bool:
     """Whether the search's set point [-] climbs at once to the creepage's lower confidence bound ``xi_low``
     (``peak.probe_follow``): where the dither is lost in the creepage noise (``xi_std`` above the dither's
-    amplitude, at walking pace), the slope estimate is uncertain and non-negative, the wheel runs above the
-    dither's high level (``xi_low`` > setpoint * (1 + dither): the loop does not hold the set point) and is
-    held there (``xi_range``, the creepage estimate's range over the last half dither period, below
-    ``follow_steady`` * ``xi_std``: not a wheel spinning up). Creepages are the filter's estimates [-]."""
+    amplitude, at walking pace), the slope estimate is uncertain (of either sign: there its sign is the
+    noise's), the wheel runs above the dither's high level (``xi_low`` > setpoint * (1 + dither): the loop
+    does not hold the set point) and is held there (``xi_range``, the creepage estimate's range over the last
+    half dither period, below ``follow_steady`` * ``xi_std``: not a wheel spinning up). Creepages are the
+    filter's estimates [-]."""
     pk = params.peak
     return (pk.probe_follow and xi_std > pk.dither * setpoint and xi_low > setpoint * (1.0 + pk.dither)
-            and xi_range < pk.follow_steady * xi_std and 0.0 <= slope <= pk.slope_deadband * slope_std)
+            and xi_range < pk.follow_steady * xi_std and abs(slope) <= pk.slope_deadband * slope_std)
 
 
 class _Received(NamedTuple):

@@ -165,18 +165,20 @@ def test_the_probe_climbs_only_where_the_dither_is_lost_or_the_peak_far() -> Non
 def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_wheel_is_held() -> None:
     """probe_follow: the set point 2.5 %, the wheel at 6 % (its lower bound), the creepage std 1 % (walking
     pace), the creepage estimate within 1 % over the last half dither period (the wet start's wheel held by
-    the low-speed loop): the climb follows on an uncertain non-negative slope; not when any one condition
-    fails (a wheel spinning up from 2 % to 11 % in the window: default-v2's dry start), nor in the one-shape
-    tuning or with the rule off."""
+    the low-speed loop): the climb follows on an uncertain slope of either sign (at walking pace its sign is
+    the noise's: -0.1 +- 1.9 on the wet start with seed 1); not when any one condition fails (a wheel
+    spinning up from 2 % to 11 % in the window: default-v2's dry start), nor in the one-shape tuning or with
+    the rule off."""
     from controller.slip_controller import _follows
     params = SlipControllerParams()
     base = dict(setpoint=0.025, xi_low=0.06, xi_std=0.01, xi_range=0.01, slope=0.1, slope_std=1.0)
     assert _follows(**base, params=params)
+    assert _follows(**{**base, "slope": -0.1}, params=params)
     for change in ({"xi_std": 0.001, "xi_range": 0.001},   # at speed: the dither is seen, the slope will tell
                    {"xi_low": 0.027},                 # within the dither's high level: the loop holds it
                    {"xi_range": 0.09},                # the wheel spins up: not held
                    {"xi_range": float("inf")},        # the window not yet full
-                   {"slope": -0.1},                   # a falling slope
+                   {"slope": -2.0},                   # a confidently falling slope: beyond the peak
                    {"slope": 2.0}):                   # a confident slope: the gradient rule moves it
         assert not _follows(**{**base, **change}, params=params), change
     assert not _follows(**base, params=uniform_shape_search(params))
