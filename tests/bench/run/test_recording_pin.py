@@ -35,7 +35,7 @@ def fingerprint(path: Path, *, metadata: bool = True) -> str:
 PINNED = {
     # scenario, controller, duration [s]: fingerprint
     ("default-v2", "peak-seeking", 1.5):
-        "10abf3ef3328e05012265b1ee1660f35b1421aae4a3339cff3764cc152ca5605",
+        "d52d99364348e6bf17338948a06f3f72f23dd9cdb90e79fca2609ef5fb288c6d",
     ("high-speed-v2", "constant-creepage", 1.0):
         "3108a3d0c00469c12aca68bcef480ab4aadbae87be919517dddefad2d034cfad",
 }
