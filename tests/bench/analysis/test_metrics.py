@@ -190,8 +190,9 @@ def test_the_drive_comes_back_from_the_recording_metadata() -> None:
 
 def test_slope_error_of_a_peak_seeking_run_and_none_for_a_baseline(tmp_path: Path) -> None:
     """Short lockstep runs at speed (high-speed-v2, 3 s): the peak-seeking controller's slope estimate is scored
-    against the true curve's slope over the samples with the loop engaged, seeds 0-2: measured 2.20, 4.95, 4.25
-    (1.25, 6.58, 4.48 before the rail-condition library). That is about the RMS of the true slope itself over
+    against the true curve's slope over the samples with the loop engaged, seeds 0-2: measured 2.20, 4.91, 4.46
+    (2.20, 4.95, 4.25 before the probe's gate and the steady climb rule, 1.25, 6.58, 4.48 before the
+    rail-condition library). That is about the RMS of the true slope itself over
     those samples (then 1.30, 6.57, 4.79; correlation of
     estimate and truth -0.10, 0.12, 0.07): in 3 s near the flat top the dither estimate says "near zero" and
     little more, so the bound holds the figure, not a tracking quality. Scoring the samples before the loop
