@@ -214,18 +214,39 @@ class PeakSeekingParams:
         otherwise)
     probe_down_rate : relative setpoint fall rate [1/s] on an uncertain negative slope: the probe's
         counterpart, so that noise on the flat falling branch beyond the peak does not ratchet the setpoint up
-    probe_follow : the climb at walking pace: on an uncertain non-negative slope the set point rises at once to
-        the creepage's lower confidence bound when (a) the creepage's standard deviation exceeds the dither's
-        amplitude (the dither is lost in the noise: the slope cannot become confident, the wet start's first
-        2-3 s), (b) the wheel runs above the dither's high level (the low-speed loop, its gain in proportion
-        to the speed, does not pull the creepage down to the set point) and (c) the mu estimate is above its
-        low-pass (``curve_change_tau``) by more than ``protection.confidence`` of its standard deviations: the
-        force rises with the creepage the wheel has, so the peak lies beyond it. The probe alone climbs from
-        2.5 % at 1 /s, under the wheel's creepage; with it (claim lengths, seed 0) the wet start keeps 0.971
-        of the oracle (0.959 without) and sanding 0.978 (0.965). Off by default: on default-v2's dry start
-        (she-thermal, peak 1.76 %) the wheel at walking pace swings between 0.6 % and 13-19 % creepage while the
-        torque ramps up (mu rising), the rule reads that as a wheel running high and set the set point to 11 %
-        at 0.5 s: 44 % peak creepage, 1.52 s beyond 3x the optimum (0.36 s without it); docs/controllers.md
+    probe_noise, probe_elasticity : where the probe climbs [-]: on an uncertain non-negative slope the setpoint
+        climbs only where the creepage's standard deviation exceeds ``probe_noise`` times the dither's amplitude
+        (``dither`` * setpoint: at walking pace, where the dither is lost in the noise and the slope cannot
+        become confident), or where the estimate, though uncertain, puts the setpoint's elasticity s xi_sp/mu
+        above ``probe_elasticity`` times ``target_elasticity`` (far below the peak: leaves at 30 m/s read
+        1.0 +- 1.5 at 1.9 % against a 6 % peak, elasticity 0.2); elsewhere it holds and the dither decides.
+        Where the dither is seen, an uncertain slope means the top (the slope near 0) or a loop that does not
+        hold the setpoint, and the probe did harm there: on the wet top at speed it climbed past the peak
+        until the slope turned confidently negative, a sawtooth of the setpoint between 4 % and 20 %; on the
+        sanded rail at 40 m/s (mixed-v1, 75-85 s), while the loop cycled between Adhesion and PeakSeeking with
+        the slope sums nearly empty (0.15 +- 44), it ratcheted the setpoint from 6.4 % to 14 % against a 2-3 %
+        peak (1.36 s beyond 3x the optimum). With 1.0 and 2.0 (full durations, seed 0) the worst force ratio
+        to the oracle went from 0.962 to 0.978 and the spin from 1.36 s to 0 (docs/controllers.md);
+        ``probe_noise`` 0: the probe climbs everywhere, as before
+    probe_follow, follow_steady : the climb at walking pace: on an uncertain slope the set point rises at once
+        to the creepage's lower confidence bound when (a) the creepage's standard deviation exceeds the
+        dither's amplitude (the dither is lost in the noise: the slope cannot become confident, the wet
+        start's first 2-3 s), (b) the wheel runs above the dither's high level (the low-speed loop, its gain
+        in proportion to the speed, does not pull the creepage down to the set point) and (c) the wheel is held
+        there: the creepage estimate's range over the last half dither period is below ``follow_steady`` of its
+        standard deviations [-]. On the wet start the wheel sits at 5.5-7 % under a 2.5 % set point for a
+        second while the peak lies at 16-18 %; the probe alone climbs from 2.5 % at 1 /s, under the wheel's
+        creepage. (c) was first "the mu estimate above its 1 s low-pass by 2 of its standard deviations" (the
+        force rises): on default-v2's dry start (she-thermal, peak 1.76 %) the torque ramp of Adhesion raised mu
+        above its lagging low-pass while the wheel spun up from 2 % to 19 % in 0.05 s, the rule set the set
+        point to 9-11 % and the run reached 44 % creepage, 1.52 s beyond 3x the optimum (0.36 s without it),
+        so the rule was off. A wheel spinning up is not steady, and default-v2 runs as without the rule (spin
+        0.27 s). The slope's sign does not enter: where the dither is lost in the noise it is the noise's (the
+        wet start with seed 1: -0.1 +- 1.9 at 0.52 s, and a macro-slip trip at 0.57 s with the set point still
+        at 2.5 % cost 0.04 of the oracle's force). With 2.0 (full durations, force over the oracle's): wet
+        start 0.985 -> 0.989 (seed 0), 0.947 -> 0.989 (seed 1), wet-to-dry 0.978 -> 0.988 (seed 0), 0.956 ->
+        0.971 (seed 1), the other five within 0.002; claim lengths: wet start 0.968 -> 0.978
+        (docs/controllers.md)
     curve_change : a new creep curve: when the mu estimate departs from its low-pass (``curve_change_tau``) by
         more than this fraction of it [-], the slope estimator restarts empty. At a condition change (dry to
         leaves: mu 0.36 -> 0.10 in 0.2 s) the old sums read the fall of mu while the creepage rises as a steep
@@ -262,7 +283,10 @@ class PeakSeekingParams:
     probe_rate: float = 1.0
     probe_kappa_max: float = 0.3
     probe_down_rate: float = 0.5
-    probe_follow: bool = False
+    probe_noise: float = 1.0
+    probe_elasticity: float = 2.0
+    probe_follow: bool = True
+    follow_steady: float = 2.0
     curve_change: float = 0.25
     curve_change_tau: float = 1.0
     sweep_fall: float = 0.05
@@ -277,6 +301,8 @@ class PeakSeekingParams:
                       "mu_scale_min": (1e-3, 1.0, ""), "rate": (0.0, 10.0, "1/s"), "gain": (0.0, 100.0, ""),
                       "slope_deadband": (0.0, 100.0, ""), "probe_rate": (0.0, 10.0, "1/s"),
                       "probe_kappa_max": (1e-4, 1.0, ""), "probe_down_rate": (0.0, 10.0, "1/s"),
+                      "probe_noise": (0.0, 100.0, ""), "probe_elasticity": (0.0, 100.0, ""),
+                      "follow_steady": (0.0, 100.0, ""),
                       "curve_change": (0.0, 100.0, ""), "curve_change_tau": (1e-3, 100.0, "s"),
                       "target_elasticity": (0.0, 1.0, ""), "dither": (0.0, 0.9, ""),
                       "dither_period": (1e-3, 100.0, "s"), "engage_ratio": (0.0, 1.0, ""),
@@ -364,7 +390,7 @@ def uniform_shape_search(params: SlipControllerParams) -> SlipControllerParams:
     are the absolute rates tuned for that plant (0.01 and 0.005 per second) at its dry peak, 1.4 %."""
     peak = dataclasses.replace(params.peak, setpoint_init=0.008, setpoint_min=0.003, setpoint_max=0.06,
                                mu_scaling=True, kappa_init=0.045, rate=0.7, gain=1.0, probe_rate=0.36,
-                               probe_kappa_max=0.055, probe_down_rate=0.0, probe_follow=False,
+                               probe_kappa_max=0.055, probe_down_rate=0.0, probe_noise=0.0, probe_follow=False,
                                curve_change=100.0)
     return dataclasses.replace(params, peak=peak, estimator=dataclasses.replace(params.estimator, slope_tau=1.0))
 

@@ -21,10 +21,11 @@ Per controller step (``params.dt``, 5 ms):
      anti-windup between 0 and the demand) holds the dithered setpoint; the
      setpoint moves toward the adhesion maximum in log-creepage (the peak lies anywhere from 2 % to 20 %
      between rail conditions): d ln(xi_sp)/dt = gain * (elasticity - target) on a confident slope, at most
-     ``peak.rate``; on an uncertain one it probes up (non-negative estimate) or down (negative), within
-     [setpoint_min, setpoint_max]; at walking pace, where the dither is lost in the creepage noise and the
-     loop does not hold the set point, the set point climbs at once to the creepage the wheel runs at while
-     the mu estimate rises (``peak.probe_follow``). The scheme is the steepest-gradient maximum-adhesion tracking of the
+     ``peak.rate``; on an uncertain one it probes up (a non-negative estimate, where the dither is lost in the
+     creepage noise or the estimate puts the set point far below the peak: ``peak.probe_noise``) or down
+     (negative), within [setpoint_min, setpoint_max]; at walking pace, where the dither is lost in the noise
+     and the loop does not hold the set point, the set point climbs at once to the creepage the wheel is held
+     at (``peak.probe_follow``). The scheme is the steepest-gradient maximum-adhesion tracking of the
      literature (the gradient dmu/dxi estimated from a perturbation, here the square-wave dither with an
      instrumental-variable estimate; A. F. Abouzeid et al., "Advanced Maximum Adhesion Tracking Strategies in
      Railway Traction Drives", arXiv:2406.13650, 2024, compare it with perturb-and-observe), with a
@@ -64,8 +65,8 @@ import numpy as np
 
 from .creepage_loop import scheduled_pi
 from .estimator import (MU, SPEED, DitherSlopeState, EstimatorInputs, FilterMatrices, clip_scalar, creepage,
-                        dither_lag_steps, dither_slope, dither_slope_init, dither_slope_step, filter_matrices,
-                        initial_state, reseed)
+                        dither_lag_steps, dither_ring_range, dither_slope, dither_slope_init, dither_slope_step,
+                        filter_matrices, initial_state, reseed)
 from .estimator import step as estimator_step
 from .params import SlipControllerParams
 from .torsional_damping import DampingState, centre_speed, damping_step
@@ -197,32 +198,46 @@ def _pi(setpoint: float, integrator: float, xi: float, speed: float, slope: floa
                         ramp_below=setpoint * (1.0 - params.peak.dither))
 
 
-def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, params: SlipControllerParams) -> float:
+def _probes(xi_std: float, elasticity: float, setpoint: float, params: SlipControllerParams) -> bool:
+    """Whether the probe may climb on an uncertain non-negative slope: where the creepage's std ``xi_std`` [-]
+    exceeds ``probe_noise`` times the dither's amplitude at ``setpoint`` (walking pace: the dither is lost in
+    the noise), or where the estimate's ``elasticity`` [-] is above ``probe_elasticity`` times the target (far
+    below the peak); not where the dither is seen near the top (``PeakSeekingParams.probe_noise``)."""
+    pk = params.peak
+    return (xi_std > pk.probe_noise * pk.dither * setpoint
+            or elasticity > pk.probe_elasticity * pk.target_elasticity)
+
+
+def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, xi_std: float,
+               params: SlipControllerParams) -> float:
     """Setpoint rate [1/s] from the slope estimate, a search in log-creepage: d ln(xi_sp)/dt is
     ``gain * (elasticity - target_elasticity)`` within +-``rate`` on a confident slope (elasticity
-    s xi_sp / mu = d ln mu / d ln xi), ``+probe_rate`` on an uncertain non-negative slope below
-    ``probe_kappa_max``, 0 on an uncertain negative one."""
+    s xi_sp / mu = d ln mu / d ln xi), ``+probe_rate`` on an uncertain positive slope below ``probe_kappa_max``
+    where the probe is needed (:func:`_probes`, the creepage's std ``xi_std`` [-]), ``-probe_down_rate`` on an
+    uncertain negative one, 0 otherwise."""
     pk = params.peak
+    elasticity = slope * setpoint / max(abs(mu), pk.mu_scale_min)
     if abs(slope) <= pk.slope_deadband * slope_std:      # probe upward on an uncertain non-negative slope,
         below = setpoint / _setpoint_scale(mu, params) < pk.probe_kappa_max       # up to the prior's bound
         if slope < 0.0:
             return -pk.probe_down_rate * setpoint
-        return pk.probe_rate * setpoint if slope > 0.0 and below else 0.0
-    elasticity = slope * setpoint / max(abs(mu), pk.mu_scale_min)
+        climbs = slope > 0.0 and below and _probes(xi_std, elasticity, setpoint, params)
+        return pk.probe_rate * setpoint if climbs else 0.0
     return float(clip_scalar(pk.gain * (elasticity - pk.target_elasticity), -pk.rate, pk.rate)) * setpoint
 
 
-def _follows(setpoint: float, xi_low: float, xi_std: float, mu: float, mu_std: float, mu_ref: float,
-             slope: float, slope_std: float, params: SlipControllerParams) -> bool:
+def _follows(setpoint: float, xi_low: float, xi_std: float, xi_range: float, slope: float, slope_std: float,
+             params: SlipControllerParams) -> bool:
     """Whether the search's set point [-] climbs at once to the creepage's lower confidence bound ``xi_low``
     (``peak.probe_follow``): where the dither is lost in the creepage noise (``xi_std`` above the dither's
-    amplitude, at walking pace), the slope estimate is uncertain and non-negative, the wheel runs above the
-    dither's high level (``xi_low`` > setpoint * (1 + dither): the loop does not hold the set point) and the
-    mu estimate, by more than ``confidence`` of its standard deviations ``mu_std``, is above its low-pass
-    ``mu_ref`` (the force rises). Creepage and mu are the filter's estimates [-]."""
-    pk, conf = params.peak, params.protection.confidence
+    amplitude, at walking pace), the slope estimate is uncertain (of either sign: there its sign is the
+    noise's), the wheel runs above the dither's high level (``xi_low`` > setpoint * (1 + dither): the loop
+    does not hold the set point) and is held there (``xi_range``, the creepage estimate's range over the last
+    half dither period, below ``follow_steady`` * ``xi_std``: not a wheel spinning up). Creepages are the
+    filter's estimates [-]."""
+    pk = params.peak
     return (pk.probe_follow and xi_std > pk.dither * setpoint and xi_low > setpoint * (1.0 + pk.dither)
-            and mu - conf * mu_std > mu_ref and 0.0 <= slope <= pk.slope_deadband * slope_std)
+            and xi_range < pk.follow_steady * xi_std and abs(slope) <= pk.slope_deadband * slope_std)
 
 
 class _Received(NamedTuple):
@@ -370,9 +385,9 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
         torque, integ = _pi(held, integ, xi, speed, s_sched, demand, params,
                             dither=0.0 if external else _dither(state.time, params))
         if not external:
-            sp = float(clip_scalar(sp + _peak_rate(mu, s_hat, s_std, sp, params) * dt, pk.setpoint_min,
+            sp = float(clip_scalar(sp + _peak_rate(mu, s_hat, s_std, sp, xi_std, params) * dt, pk.setpoint_min,
                                    pk.setpoint_max))
-            if _follows(sp, xi_low, xi_std, mu, _sqrt(float(p[MU, MU])), mu_ref, s_hat, s_std, params):
+            if _follows(sp, xi_low, xi_std, dither_ring_range(slope_state), s_hat, s_std, params):
                 sp = float(min(xi_low, pk.setpoint_max))    # the climb takes the creepage the wheel has
             kappa = sp / scale
         if torque >= demand and xi < pk.engage_ratio * sp:

@@ -126,40 +126,76 @@ def test_traction_comes_back_after_the_patch(patch) -> None:
 
 
 def test_setpoint_search_runs_in_log_creepage() -> None:
-    """In the deadband the probe climbs at probe_rate * setpoint on a non-negative estimate and falls at
-    probe_down_rate * setpoint on a negative one; a confident slope moves it at gain * (elasticity - target)
-    in log-creepage, within +-rate: the same relative rate at 2 % and at 12 %."""
+    """In the deadband the probe climbs at probe_rate * setpoint on a non-negative estimate (at walking pace:
+    the creepage's std, 1 %, above the dither's amplitude) and falls at probe_down_rate * setpoint on a
+    negative one; a confident slope moves it at gain * (elasticity - target) in log-creepage, within +-rate:
+    the same relative rate at 2 % and at 12 %, whatever the creepage's std."""
     from controller.slip_controller import _peak_rate
     params = SlipControllerParams()
     pk = params.peak
-    assert _peak_rate(0.3, -1.0, 5.0, 0.015, params) == pytest.approx(-pk.probe_down_rate * 0.015)
-    assert _peak_rate(0.3, 1.0, 5.0, 0.015, params) == pytest.approx(pk.probe_rate * 0.015)
-    assert _peak_rate(0.3, -20.0, 5.0, 0.015, params) == pytest.approx(-pk.rate * 0.015)
+    assert _peak_rate(0.3, -1.0, 5.0, 0.015, 0.01, params) == pytest.approx(-pk.probe_down_rate * 0.015)
+    assert _peak_rate(0.3, 1.0, 5.0, 0.015, 0.01, params) == pytest.approx(pk.probe_rate * 0.015)
+    assert _peak_rate(0.3, -20.0, 5.0, 0.015, 0.01, params) == pytest.approx(-pk.rate * 0.015)
     elasticity = 0.5 * 0.02 / 0.25
-    assert _peak_rate(0.25, 0.5, 0.1, 0.02, params) == pytest.approx(
-        pk.gain * (elasticity - pk.target_elasticity) * 0.02)
-    assert _peak_rate(0.25, 0.5 / 6, 0.01, 0.12, params) / 0.12 == pytest.approx(
-        _peak_rate(0.25, 0.5, 0.1, 0.02, params) / 0.02)
+    for xi_std in (1e-4, 0.01):
+        assert _peak_rate(0.25, 0.5, 0.1, 0.02, xi_std, params) == pytest.approx(
+            pk.gain * (elasticity - pk.target_elasticity) * 0.02)
+        assert _peak_rate(0.25, 0.5 / 6, 0.01, 0.12, xi_std, params) / 0.12 == pytest.approx(
+            _peak_rate(0.25, 0.5, 0.1, 0.02, xi_std, params) / 0.02)
 
 
-def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_force_rises() -> None:
+def test_the_probe_climbs_only_where_the_dither_is_lost_or_the_peak_far() -> None:
+    """PeakSeekingParams.probe_noise: on an uncertain positive slope (0.5 +- 1) at a 10 % set point on the wet
+    top (mu 0.25: elasticity 0.05 x 0.10 / 0.25 = 0.02) the probe climbs at walking pace (the creepage's std 1.5 %,
+    above the dither's 1 %) and holds at speed (std 0.1 %), where the dither will tell; at speed it still
+    climbs far below the peak (leaves at 30 m/s: 1.0 +- 1.5 at 1.9 %, mu 0.097: elasticity 0.2, above twice
+    the target); probe_noise 0 climbs everywhere, as before; a negative estimate probes down everywhere."""
+    from controller.slip_controller import _peak_rate
+    params = SlipControllerParams()
+    pk = params.peak
+    assert _peak_rate(0.25, 0.05, 1.0, 0.10, 0.015, params) == pytest.approx(pk.probe_rate * 0.10)
+    assert _peak_rate(0.25, 0.05, 1.0, 0.10, 0.001, params) == 0.0
+    assert _peak_rate(0.097, 1.0, 1.5, 0.019, 0.001, params) == pytest.approx(pk.probe_rate * 0.019)
+    assert _peak_rate(0.097, 0.25, 1.5, 0.019, 0.001, params) == 0.0          # elasticity 0.05: near the top
+    everywhere = replace(params, peak=replace(pk, probe_noise=0.0))
+    assert _peak_rate(0.25, 0.05, 1.0, 0.10, 0.001, everywhere) == pytest.approx(pk.probe_rate * 0.10)
+    assert _peak_rate(0.25, -0.05, 1.0, 0.10, 0.001, params) == pytest.approx(-pk.probe_down_rate * 0.10)
+
+
+def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_wheel_is_held() -> None:
     """probe_follow: the set point 2.5 %, the wheel at 6 % (its lower bound), the creepage std 1 % (walking
-    pace), the rule switched on: the climb follows while mu rises (0.26 against a low-pass of 0.24, std 0.002) on an uncertain
-    non-negative slope; not when any one condition fails, nor in the one-shape tuning."""
+    pace), the creepage estimate within 1 % over the last half dither period (the wet start's wheel held by
+    the low-speed loop): the climb follows on an uncertain slope of either sign (at walking pace its sign is
+    the noise's: -0.1 +- 1.9 on the wet start with seed 1); not when any one condition fails (a wheel
+    spinning up from 2 % to 11 % in the window: default-v2's dry start), nor in the one-shape tuning or with
+    the rule off."""
     from controller.slip_controller import _follows
-    default = SlipControllerParams()
-    params = replace(default, peak=replace(default.peak, probe_follow=True))
-    base = dict(setpoint=0.025, xi_low=0.06, xi_std=0.01, mu=0.26, mu_std=0.002, mu_ref=0.24, slope=0.1,
-                slope_std=1.0)
+    params = SlipControllerParams()
+    base = dict(setpoint=0.025, xi_low=0.06, xi_std=0.01, xi_range=0.01, slope=0.1, slope_std=1.0)
     assert _follows(**base, params=params)
-    for change in ({"xi_std": 0.001},                 # at speed: the dither is seen, the slope will tell
+    assert _follows(**{**base, "slope": -0.1}, params=params)
+    for change in ({"xi_std": 0.001, "xi_range": 0.001},   # at speed: the dither is seen, the slope will tell
                    {"xi_low": 0.027},                 # within the dither's high level: the loop holds it
-                   {"mu": 0.242},                     # mu not above its low-pass by 2 std: no rise seen
-                   {"slope": -0.1},                   # a falling slope
+                   {"xi_range": 0.09},                # the wheel spins up: not held
+                   {"xi_range": float("inf")},        # the window not yet full
+                   {"slope": -2.0},                   # a confidently falling slope: beyond the peak
                    {"slope": 2.0}):                   # a confident slope: the gradient rule moves it
         assert not _follows(**{**base, **change}, params=params), change
     assert not _follows(**base, params=uniform_shape_search(params))
-    assert not _follows(**base, params=default)  # off by default (PeakSeekingParams.probe_follow)
+    assert not _follows(**base, params=replace(params, peak=replace(params.peak, probe_follow=False)))
+
+
+def test_the_ring_range_is_the_creepage_spread_of_a_full_window() -> None:
+    """dither_ring_range: inf until half a dither period of active steps is in the ring, then the range of
+    the creepage estimates in it; an inactive step empties the ring."""
+    from controller.estimator import dither_ring_range
+    est = EstimatorParams()
+    state = dither_slope_init(4)
+    for k, xi in enumerate((0.05, 0.06, 0.055, 0.052, 0.058)):
+        assert dither_ring_range(state) == (float("inf") if k < 4 else pytest.approx(0.01))
+        state = dither_slope_step(state, 0.0, xi, 0.25, est)
+    assert dither_ring_range(state) == pytest.approx(0.008)
+    assert dither_ring_range(dither_slope_step(state, 0.0, 0.05, 0.25, est, active=False)) == float("inf")
 
 
 def test_oracle_setpoint_is_used_as_given() -> None:
