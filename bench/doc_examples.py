@@ -20,8 +20,9 @@ the block (up to the next output marker)::
     <!-- figure: logs/compare/force_ratio_to_oracle.png -->
     ![force ratio to the oracle](figures/compare-ratios.png)
 
-``bench docs`` copies the file the commands wrote (the marker's path, in their working directory) to the
-image's path (relative to the Markdown file), so the picture is the run the text beside it shows.
+``bench docs`` copies the file the commands wrote (the marker's path, in their working directory; a glob
+pattern such as ``logs/*-default-v2.png`` must match exactly one file) to the image's path (relative to the
+Markdown file), so the picture is the run the text beside it shows.
 """
 from __future__ import annotations
 
@@ -171,12 +172,17 @@ def example_output(example: Example, where: str, runner: Runner = run_bench, *,
 
 
 def keep_figure(workdir: Path, source: str, target: Path, where: str) -> None:
-    """Copy ``workdir/source`` to ``target`` through a partial file (a failed copy leaves the old figure)."""
-    if not (workdir / source).is_file():
-        raise DocExampleError(f"{where}: the block's commands wrote no {source} (the figure marker's file)")
+    """Copy the one file ``source`` names in ``workdir`` (a path, or a glob pattern such as
+    ``logs/*-default-v2.png`` for a name with the run's date) to ``target`` through a partial file (a failed copy
+    leaves the old figure)."""
+    found = sorted(p for p in workdir.glob(source) if p.is_file())
+    if len(found) != 1:
+        raise DocExampleError(f"{where}: the block's commands wrote {'no' if not found else len(found)} "
+                              f"{'file' if not found else 'files'} matching {source} (the figure marker's file: "
+                              "expected exactly one)")
     target.parent.mkdir(parents=True, exist_ok=True)
     partial = target.with_name(target.name + ".partial")
-    shutil.copyfile(workdir / source, partial)
+    shutil.copyfile(found[0], partial)
     os.replace(partial, target)
 
 

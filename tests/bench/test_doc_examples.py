@@ -96,9 +96,19 @@ def test_a_figure_the_commands_did_not_write_is_refused_and_the_old_one_kept(tmp
     page.write_text(FIGURE_PAGE.replace("<!-- figure: wet.png", "<!-- figure: dry.png"), encoding="utf-8")
     (tmp_path / "figures").mkdir()
     (tmp_path / "figures" / "wet.png").write_bytes(b"old")
-    with pytest.raises(DocExampleError, match=r"page.md:1: the block's commands wrote no dry.png"):
+    with pytest.raises(DocExampleError, match=r"page.md:1: the block's commands wrote no file matching dry.png"):
         render(page.read_text(encoding="utf-8"), str(page), figure_dir=tmp_path)
     assert (tmp_path / "figures" / "wet.png").read_bytes() == b"old"
+
+
+def test_a_figure_marker_may_name_its_file_by_a_pattern_that_matches_one_file(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text(FIGURE_PAGE.replace("<!-- figure: wet.png", "<!-- figure: w*.png"), encoding="utf-8")
+    render(page.read_text(encoding="utf-8"), str(page), figure_dir=tmp_path)
+    assert (tmp_path / "figures" / "wet.png").read_bytes()[:4] == b"\x89PNG"
+    two = FIGURE_PAGE.replace("--out wet.png -->", "--out wet.png ; bench conditions plot Dry --out wild.png -->")
+    with pytest.raises(DocExampleError, match=r"wrote 2 files matching w\*.png .*expected exactly one"):
+        render(two.replace("<!-- figure: wet.png", "<!-- figure: w*.png"), str(page), figure_dir=tmp_path)
 
 
 def test_check_names_each_stale_block_and_exits_1(tmp_path):
