@@ -158,6 +158,7 @@ def example_output(example: Example, where: str, runner: Runner = run_bench, *,
         written by the commands.
     """
     parts = []
+    figure_dir = None if figure_dir is None else Path(figure_dir).resolve()  # before the commands' chdir
     with tempfile.TemporaryDirectory(prefix="bench-docs-") as tmp, contextlib.chdir(tmp):
         for argv in example.commands:
             code, out, err = runner(argv)

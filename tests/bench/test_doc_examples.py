@@ -80,14 +80,16 @@ FIGURE_PAGE = ("<!-- output: bench conditions plot Wet --out wet.png -->\n```\n`
                "<!-- figure: wet.png -->\n![wet](figures/wet.png)\n")
 
 
-def test_a_figure_the_commands_draw_is_copied_beside_the_page(tmp_path):
-    page = tmp_path / "page.md"
+def test_a_figure_the_commands_draw_is_copied_beside_the_page(tmp_path, monkeypatch):
+    (tmp_path / "docs").mkdir()
+    page = tmp_path / "docs" / "page.md"
     page.write_text(FIGURE_PAGE, encoding="utf-8")
     assert find_examples(FIGURE_PAGE)[0].figures == (("wet.png", "figures/wet.png"),)
-    code, out, _ = bench("docs", str(page))
-    assert code == 0 and f"updated {page}" in out
-    assert (tmp_path / "figures" / "wet.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["wet.png"]   # no partial file left
+    monkeypatch.chdir(tmp_path)                       # a relative path, as `bench docs docs/page.md` gets it
+    code, out, _ = bench("docs", "docs/page.md")
+    assert code == 0 and "updated docs/page.md" in out
+    assert (tmp_path / "docs" / "figures" / "wet.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in (tmp_path / "docs" / "figures").iterdir()) == ["wet.png"]   # no partial file
     assert "$ bench conditions plot Wet --out wet.png" in page.read_text(encoding="utf-8")
 
 
