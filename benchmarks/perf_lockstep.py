@@ -72,10 +72,11 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         _warm_up(Path(tmp) / "warm.mcap", codec)
         mode = RECORDER_MODES[args.recorder]
-        for _ in range(max(1, args.repeat)):
-            done, wall, cpu = _run(args.duration, Path(tmp) / "timing.mcap", codec, mode)
+        for k in range(max(1, args.repeat)):
+            out = Path(tmp) / f"timing-{k}.mcap"  # a recording is never overwritten
+            done, wall, cpu = _run(args.duration, out, codec, mode)
             frames = done.result.total_frames
-            size = (Path(tmp) / "timing.mcap").stat().st_size
+            size = out.stat().st_size
             print(f"default-v2, {args.duration:g} s simulated in {wall:.2f} s wall (recorder {args.recorder}): "
                   f"real-time factor {args.duration / wall:.2f}x; bench thread CPU {cpu:.2f} s "
                   f"({args.duration / cpu:.2f}x; target >= 12x, issue 15); load average {os.getloadavg()[0]:.2f}")
