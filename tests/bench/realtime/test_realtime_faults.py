@@ -285,16 +285,18 @@ def test_a_new_controller_process_brings_traction_back(run):
     commands = _command_times(run)
     assert np.count_nonzero(commands >= loss.next_command) == fresh.sent[IDS["TractionCommand"]]
     # the plant accepts the new commands (the first may be discarded: a new alive counter sequence, refused as
-    # "repeated" exactly when it starts on the dead process's last counter -- one run in 16 -- else accepted or
-    # a jump; the other discarded frames are the counter jumps of the random drops): Running is reported within
-    # two of the new controller's gaps (the second command), the plant's delay on it, a plant gap and a report
-    # period (10 ms) and a gap after it, and the recorder's delay on the report
+    # "repeated" when it starts on the dead process's last counter, else accepted or a jump; the other discarded
+    # frames are the counter jumps of the random drops and of the stop window, which is "repeated" too when the
+    # frames made and dropped in it are one short of a multiple of 16 -- how many the machine let the loop make):
+    # the plant sees the commands the recorder saw, so it refuses as "repeated" exactly the recorded commands
+    # whose counter equals the one before. Running is reported within two of the new controller's gaps (the
+    # second command), the plant's delay on it, a plant gap and a report period (10 ms) and a gap after it, and
+    # the recorder's delay on the report
     bad = run.nodes["plant"].bad
     assert set(bad) <= {"wrong_sequence", "repeated"}, bad
-    frames = _command_frames(run)
-    first_new = int(np.searchsorted(commands, loss.next_command))
-    restarts_on_the_last_counter = first_new > 0 and _counter(frames[first_new]) == _counter(frames[first_new - 1])
-    assert bad.get("repeated", 0) == int(restarts_on_the_last_counter), (bad, first_new)
+    counters = np.array([_counter(f) for f in _command_frames(run)])
+    repeats = np.flatnonzero(counters[1:] == counters[:-1]) + 1
+    assert bad.get("repeated", 0) == repeats.size, (bad, [round(float(commands[i]), 3) for i in repeats])
     back = 2 * _gap(run, "controller#2") + _latency(run, "plant", "TractionCommand") + 2 * _gap(run) + 0.010 + \
         _latency(run, "recorder", "PlantTruthPeak")
     assert loss.resumed is not None and loss.resumed - loss.next_command <= back, (loss, back)
