@@ -47,9 +47,9 @@ Per controller step (``params.dt``, 5 ms):
 
 3. On a torsional drive (``params.torsion`` set and the motor-side speed given), the watch of
    :mod:`controller.torsional_damping` band-passes the twist rate around the shaft mode; while the mode
-   oscillates it backs the PI's set point off by a factor (the search's own set point is kept), and the
-   adhesion filter takes the drive's centre-of-inertia speed instead of the wheelset's. Without it (a rigid
-   axle) nothing changes.
+   oscillates it backs the PI's set point off by a factor (the search's own set point is kept); the adhesion
+   filter keeps the wheel encoder unless ``torsion.centre_speed`` asks for the drive's centre-of-inertia speed
+   (off by default: it hides the wheelset's slip from the loop). Without it (a rigid axle) nothing changes.
 4. The torque request is clipped to [0, demand]: it never exceeds the driver's demand. The demand is an
    axle torque [N m] (the controller node converts the DBC's TractionDemand in % with ``max_torque``);
    traction only (a negative demand is treated as 0).
@@ -299,7 +299,8 @@ def _engage(torque: float, sp: float, xi: float, speed: float, s_sched: float, p
 def _torsion(state: ControllerState, inputs: ControllerInputs, feedback: float,
              params: SlipControllerParams) -> tuple[DampingState | None, ControllerInputs]:
     """The torsional watch after this step's speeds (None: no torsional drive seen) and the inputs the filter
-    takes: the wheel speed replaced by the drive's centre-of-inertia speed when both encoders are there."""
+    takes: the wheel speed, replaced by the drive's centre-of-inertia speed when ``torsion.centre_speed`` asks
+    for it and both encoders are there."""
     tp = params.torsion
     if tp is None or (state.torsion is None and inputs.motor_speed is None):
         return state.torsion, inputs

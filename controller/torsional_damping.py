@@ -31,10 +31,19 @@ Per controller step (pure :func:`damping_step`, state :class:`DampingState`):
    returns to 1 at ``recover_rate`` [1/s]. The PI holds g x the searched set point; the search itself is
    untouched, so g = 1 (no oscillation, or a rigid axle) leaves the controller as it was, bit for bit.
 
-The estimator's robustness: with both encoders, :func:`centre_speed` gives the adhesion filter the speed of
-the drive's centre of inertia, ω_w + (J_m/J)(ω_m − ω_w). Its momentum obeys J dω_c/dt = T − T_s + T_s − 2 F R
-= T − 2 F R, exactly the filter's rigid model, and the shaft mode (zero momentum) is absent from it; the
-wheelset's own creepage differs from the centre's only by the oscillating twist rate.
+The adhesion filter keeps the wheel encoder by default. With both encoders, :func:`centre_speed` can give it
+the speed of the drive's centre of inertia instead, ω_w + (J_m/J)(ω_m − ω_w) (``centre_speed``): its momentum
+obeys J dω_c/dt = T − T_s + T_s − 2 F R = T − 2 F R, exactly the filter's rigid model, and the shaft mode
+(zero momentum) is absent from it. That is why it is not the default: the slip loop then no longer sees the
+wheelset's slip in a burst of stick-slip, only the watch does. On stick-slip-v1 with the search pinned beyond
+the peak (8.5-9 %) and no back-off, the centre speed left the drive in stick-slip for 5.1 of the 6 s (shaft
+torque RMS 213 % of its mean), the wheel speed 30 % in bursts of 0.2-0.3 s: there the filter reads the
+wheelset's swing (creepage estimate 2-10 %, mu 0-0.9 in one burst), the loop leaves PeakSeeking for Adhesion
+and the wheel re-adheres. With the centre speed every burst of a correctly bounded search that overshoots the
+peak lasts until the back-off ends it, and the back-off costs force for seconds (its recovery at
+``recover_rate`` is slow, and the search climbs on meanwhile): peak-seeking on stick-slip-v1 kept 88.90 kN
+(seed 0) and missed the oscillation targets on seed 3 (RMS 41 %, a 1.6 s spell), against 91.94 kN (seed 0)
+and an RMS of 2.5 % (seed 3) with the wheel speed (docs/drivetrain.md, "On stick-slip-v1").
 """
 from __future__ import annotations
 
@@ -65,8 +74,9 @@ class TorsionDampingParams:
     recover_rate : rise rate of the factor back to 1 [1/s]
     factor_min : the lowest set point factor [-]
     torque_floor : smallest torque the ratio is taken to [N m] (near zero torque there is no mean to compare)
-    centre_speed : the adhesion filter takes the drive's centre-of-inertia speed (module docstring)
-    enabled : False: the watch runs (for the record) but never backs off and the filter takes the wheel speed
+    centre_speed : the adhesion filter takes the drive's centre-of-inertia speed instead of the wheel
+        encoder's; off by default: it hides the wheelset's slip in a burst from the loop (module docstring)
+    enabled : False: the watch runs (for the record) but never backs off, and the filter takes the wheel speed
     """
 
     mode_frequency: float = 60.3
@@ -79,7 +89,7 @@ class TorsionDampingParams:
     recover_rate: float = 0.1
     factor_min: float = 0.5
     torque_floor: float = 1000.0
-    centre_speed: bool = True
+    centre_speed: bool = False
     enabled: bool = True
 
     def __post_init__(self) -> None:

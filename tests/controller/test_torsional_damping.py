@@ -94,17 +94,18 @@ def test_params_round_trip_and_a_rigid_file_has_no_torsion() -> None:
     assert "torsion" not in rigid and params_from_dict(SlipControllerParams, rigid).torsion is None
 
 
-def _trace(params: SlipControllerParams, motor: bool) -> list:
-    """200 steps of the pure controller on synthetic frames; with ``motor`` the motor-side encoder too."""
+def _trace(params: SlipControllerParams, motor: bool, amplitude: float = 0.2) -> list:
+    """200 steps of the pure controller on synthetic frames; with ``motor`` the motor-side encoder too, the
+    twist rate a sinusoid of ``amplitude`` [rad/s] at the mode."""
     rng = np.random.default_rng(5)
     state, outs = initial_controller_state(params), []
     mats = filter_matrices(params.model, params.estimator)
     for k in range(200):
         v = 5.0 + 0.01 * k
         omega = v * 1.06 / 0.5 + rng.normal(0, 3e-3)
+        twist = amplitude * math.sin(2 * math.pi * 60.3 * k * DT)
         inputs = ControllerInputs(wheel_speed=omega, motor_torque=30e3, ground_speed=v if k % 4 == 0 else None,
-                                  demand=40e3, motor_speed=omega + 0.2 * math.sin(2 * math.pi * 60.3 * k * DT)
-                                  if motor else None)
+                                  demand=40e3, motor_speed=omega + twist if motor else None)
         state, out = step(state, inputs, params, mats)
         outs.append(out)
     return outs
@@ -115,3 +116,14 @@ def test_the_watch_changes_nothing_without_a_motor_speed_and_acts_with_one() -> 
     watched = SlipControllerParams(torsion=TorsionDampingParams())
     assert _trace(watched, motor=False) == _trace(rigid, motor=False)        # bit-identical on a rigid axle
     assert _trace(watched, motor=True) != _trace(rigid, motor=False)
+
+
+def test_a_drive_oscillating_below_the_level_leaves_the_controller_as_it_was() -> None:
+    """Twist rate 0.01 rad/s at the mode: ratio 1.4 %, below the level. The filter keeps the wheel encoder (the
+    centre-of-inertia speed, off by default, would hide the wheelset's slip in a burst from the loop: on
+    stick-slip-v1 it cost 3 kN of force at seed 0 and the oscillation targets at seed 3), so the watch changes
+    nothing, bit for bit, until it backs off."""
+    watched = SlipControllerParams(torsion=TorsionDampingParams())
+    assert _trace(watched, motor=True, amplitude=0.01) == _trace(SlipControllerParams(), motor=False)
+    centred = SlipControllerParams(torsion=TorsionDampingParams(centre_speed=True))
+    assert _trace(centred, motor=True, amplitude=0.01) != _trace(SlipControllerParams(), motor=False)

@@ -1,12 +1,15 @@
 """Issue 16's targets on stick-slip-v1 (seed 0, its full 6 s): closed-loop lockstep runs of the whole bench
-through the torsional drive, read back from their recordings (about 35 s of CPU: marked ``claims``).
+through the torsional drive, read back from their recordings (about 40 s of CPU: marked ``claims``).
 
 * peak-seeking keeps the shaft torque's oscillation RMS <= 10 % of its mean, no spell above 10 % longer than
   0.5 s, and >= 0.95 of the oracle's force (the targets of ``bench compare``, bench/data/compare_targets.toml);
 * a set point fixed beyond the peak (the constant-creepage loop at 8 %) oscillates: RMS over three times that;
 * the torsional watch (controller/torsional_damping.py) is what holds a peak search whose bounds are mis-set
   beyond the peak (8.5-9 %): with it the run meets the oscillation targets, with it disabled (the same run
-  otherwise) or tuned off the mode (25 Hz instead of 60.3 Hz) it misses the RMS target.
+  otherwise) or tuned off the mode (25 Hz instead of 60.3 Hz) it misses the RMS target;
+* where the search keeps the drive below the watch's level, the watch costs no force: peak-seeking keeps at
+  least 0.99 of what it keeps with the watch off (88.90 against 91.94 kN while the adhesion filter took the
+  drive's centre-of-inertia speed, which hid a burst from the loop, controller/torsional_damping.py).
 """
 from __future__ import annotations
 
@@ -28,6 +31,7 @@ CASES = {
     "peak-seeking": {"controller": "peak-seeking"},
     "oracle": {"controller": "oracle"},
     "fixed-beyond": {"controller": "constant-creepage", "controller_params": {"setpoint": 0.08}},
+    "unwatched": {"controller": "peak-seeking", "controller_params": {"torsion": {"enabled": False}}},
     "pinned": {"controller": "peak-seeking", "controller_params": PINNED},
     "pinned-unwatched": {"controller": "peak-seeking", "controller_params": {**PINNED, "torsion": {"enabled": False}}},
     "pinned-off-mode": {"controller": "peak-seeking",
@@ -64,3 +68,7 @@ def test_the_watch_holds_a_search_mis_set_beyond_the_peak(runs: dict[str, Metric
     for mutated in (unwatched, off_mode):
         assert mutated.torsional_rms_ratio > TARGETS["torsional_rms_ratio"]
     assert unwatched.mean_tractive_force_N < watched.mean_tractive_force_N
+
+
+def test_the_watch_costs_no_force_where_the_drive_stays_quiet(runs: dict[str, MetricsResult]) -> None:
+    assert runs["peak-seeking"].mean_tractive_force_N >= 0.99 * runs["unwatched"].mean_tractive_force_N
