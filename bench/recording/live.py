@@ -31,6 +31,10 @@ EXTRA = "live"
 #: outgoing messages buffered per client before the oldest is dropped (foxglove-sdk's default is 1024: a
 #: lockstep run's burst before the first subscription settles would overflow it)
 BACKLOG = 65536
+#: how long :meth:`LiveServer.close` lets a subscribed client's queue drain before it stops the server [s]:
+#: foxglove-sdk sends from its own threads and has no flush, and stopping cuts what is still queued (beside two
+#: CPU hogs `bench replay --afap --foxglove` of 209 frames, done in 13 ms, lost the last 6-81 of them, once all)
+CLOSE_LINGER_S = 1.0
 #: the pacer sleeps only when the run is at least this far ahead of the wall clock [s]
 PACE_SLACK_S = 0.002
 
@@ -207,10 +211,13 @@ class LiveServer:
         return LiveTee(writer, self)
 
     def close(self) -> None:
-        """Unadvertise the channels and stop the server (idempotent)."""
+        """Unadvertise the channels and stop the server (idempotent); with a client subscribed, after
+        :data:`CLOSE_LINGER_S` for its send queue to drain."""
         if self._closed:
             return
         self._closed = True
+        if self.subscribed:
+            time.sleep(CLOSE_LINGER_S)
         for channel in self._channels:
             channel.close()
         self._server.stop()
