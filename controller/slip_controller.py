@@ -226,18 +226,19 @@ def _peak_rate(mu: float, slope: float, slope_std: float, setpoint: float, xi_st
     return float(clip_scalar(pk.gain * (elasticity - pk.target_elasticity), -pk.rate, pk.rate)) * setpoint
 
 
-def _follows(setpoint: float, xi_low: float, xi_std: float, xi_range: float, slope: float, slope_std: float,
-             params: SlipControllerParams) -> bool:
+def _follows(setpoint: float, xi_low: float, xi_std: float, ring: DitherSlopeState, slope: float,
+             slope_std: float, params: SlipControllerParams) -> bool:
     """Whether the search's set point [-] climbs at once to the creepage's lower confidence bound ``xi_low``
     (``peak.probe_follow``): where the dither is lost in the creepage noise (``xi_std`` above the dither's
     amplitude, at walking pace), the slope estimate is uncertain (of either sign: there its sign is the
     noise's), the wheel runs above the dither's high level (``xi_low`` > setpoint * (1 + dither): the loop
-    does not hold the set point) and is held there (``xi_range``, the creepage estimate's range over the last
-    half dither period, below ``follow_steady`` * ``xi_std``: not a wheel spinning up). Creepages are the
-    filter's estimates [-]."""
+    does not hold the set point) and is held there (the creepage estimate's range over the last half dither
+    period in the slope estimator's ``ring``, :func:`~controller.estimator.dither_ring_range`, below
+    ``follow_steady`` * ``xi_std``: not a wheel spinning up; taken last, only where the rest holds: it is the
+    one check that costs a pass over the ring). Creepages are the filter's estimates [-]."""
     pk = params.peak
     return (pk.probe_follow and xi_std > pk.dither * setpoint and xi_low > setpoint * (1.0 + pk.dither)
-            and xi_range < pk.follow_steady * xi_std and abs(slope) <= pk.slope_deadband * slope_std)
+            and abs(slope) <= pk.slope_deadband * slope_std and dither_ring_range(ring) < pk.follow_steady * xi_std)
 
 
 class _Received(NamedTuple):
@@ -388,7 +389,7 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
         if not external:
             sp = float(clip_scalar(sp + _peak_rate(mu, s_hat, s_std, sp, xi_std, params) * dt, pk.setpoint_min,
                                    pk.setpoint_max))
-            if _follows(sp, xi_low, xi_std, dither_ring_range(slope_state), s_hat, s_std, params):
+            if _follows(sp, xi_low, xi_std, slope_state, s_hat, s_std, params):
                 sp = float(min(xi_low, pk.setpoint_max))    # the climb takes the creepage the wheel has
             kappa = sp / scale
         if torque >= demand and xi < pk.engage_ratio * sp:

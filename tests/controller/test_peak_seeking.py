@@ -16,7 +16,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from closed_loop import run
-from controller.estimator import dither_lag_steps, dither_slope, dither_slope_init, dither_slope_step
+from controller.estimator import (DitherSlopeState, dither_lag_steps, dither_slope, dither_slope_init,
+                                 dither_slope_step)
 from controller.params import EstimatorParams, SlipControllerParams, uniform_shape_search
 from controller.slip_controller import ControllerInputs, SlipController
 from plant.drive import DRY_RAIL, RailState
@@ -171,13 +172,21 @@ def test_the_climb_follows_the_wheel_only_where_the_dither_is_lost_and_the_wheel
     the rule off."""
     from controller.slip_controller import _follows
     params = SlipControllerParams()
-    base = dict(setpoint=0.025, xi_low=0.06, xi_std=0.01, xi_range=0.01, slope=0.1, slope_std=1.0)
+
+    def ring(spread: float) -> DitherSlopeState:
+        """A full ring of creepage estimates spread over ``spread`` [-] (inf: not yet full)."""
+        if spread == float("inf"):
+            return dither_slope_init(4)
+        xi = 0.06 + spread * np.array([0.0, 0.4, 1.0, 0.7])
+        return DitherSlopeState(history=np.column_stack([np.zeros(4), xi, np.full(4, 0.25)]), count=4)
+
+    base = dict(setpoint=0.025, xi_low=0.06, xi_std=0.01, ring=ring(0.01), slope=0.1, slope_std=1.0)
     assert _follows(**base, params=params)
     assert _follows(**{**base, "slope": -0.1}, params=params)
-    for change in ({"xi_std": 0.001, "xi_range": 0.001},   # at speed: the dither is seen, the slope will tell
+    for change in ({"xi_std": 0.001, "ring": ring(0.001)},   # at speed: the dither is seen, the slope will tell
                    {"xi_low": 0.027},                 # within the dither's high level: the loop holds it
-                   {"xi_range": 0.09},                # the wheel spins up: not held
-                   {"xi_range": float("inf")},        # the window not yet full
+                   {"ring": ring(0.09)},              # the wheel spins up: not held
+                   {"ring": ring(float("inf"))},      # the window not yet full
                    {"slope": -2.0},                   # a confidently falling slope: beyond the peak
                    {"slope": 2.0}):                   # a confident slope: the gradient rule moves it
         assert not _follows(**{**base, **change}, params=params), change
