@@ -168,7 +168,7 @@ def example_output(example: Example, where: str, runner: Runner = run_bench, *,
             parts.append(f"$ {shlex.join(argv)}\n{out.rstrip()}")
         if figure_dir is not None:
             for source, target in example.figures:
-                keep_figure(Path(tmp), source, Path(figure_dir) / target, where)
+                keep_figure(Path(tmp), source, figure_dir / target, where)
     return "\n".join(parts)
 
 
