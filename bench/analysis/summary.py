@@ -7,6 +7,7 @@ what actually went over the bus: distance is the integral of the radar ground sp
 from __future__ import annotations
 
 import json
+import operator
 import os
 from dataclasses import asdict, dataclass
 
@@ -31,27 +32,36 @@ def load_trace(path: str | os.PathLike[str], messages: tuple[str, ...] | None = 
     topics = [t for t in rec.topics() if t.startswith("/can/") and t != "/can/raw"]
     if messages is not None:
         topics = [t for t in topics if t in {decoded_topic(m) for m in messages}]
-    raw: dict[str, tuple[list[int], list[bytes]]] = {}
-    for topic, log_time_ns, data in rec.payloads(topics):
-        times, datas = raw.setdefault(topic[len("/can/"):], ([], []))
-        times.append(log_time_ns)
-        datas.append(data)
     trace: Trace = {}
-    for name, (times, datas) in raw.items():
+    for topic, (times, datas) in rec.channel_payloads(topics).items():
+        name = topic[len("/can/"):]
         try:
             values = json.loads(b"[" + b",".join(datas) + b"]")
         except ValueError as err:
             raise RecordingError(f"{path}: a payload of /can/{name} is not JSON ({err})") from err
         if len(values) != len(datas) or not all(isinstance(v, dict) for v in values):
             raise RecordingError(f"{path}: a payload of /can/{name} is not one JSON object")
-        cols: dict[str, list[float]] = {}
-        for row in values:
-            for key, value in row.items():
-                if isinstance(value, (int, float)):
-                    cols.setdefault(key, []).append(value)
-        trace[name] = {"t": (np.asarray(times, dtype=np.int64) - start) / 1e9,
-                       **{k: np.asarray(v, dtype=float) for k, v in cols.items()}}
+        trace[name] = {"t": (times - start) / 1e9, **_numeric_columns(values)}
     return trace
+
+
+def _numeric_columns(rows: list[dict]) -> dict[str, np.ndarray]:
+    """The numeric values of ``rows`` (JSON objects) per key, in the order the keys first appear. Rows of one
+    template (the same keys, numbers under the same keys: every channel the bench writes) are read by one
+    ``itemgetter`` per row into one array; others key by key."""
+    first = rows[0]
+    keys = [k for k, v in first.items() if isinstance(v, (int, float))]
+    if keys and all(row.keys() == first.keys() for row in rows):
+        table = np.array(list(map(operator.itemgetter(*keys), rows)))
+        if table.dtype.kind in "biuf":  # else a string or null where the first row has a number: key by key
+            table = table.astype(float).reshape(len(rows), len(keys))
+            return {k: table[:, j].copy() for j, k in enumerate(keys)}
+    cols: dict[str, list[float]] = {}
+    for row in rows:
+        for key, value in row.items():
+            if isinstance(value, (int, float)):
+                cols.setdefault(key, []).append(value)
+    return {k: np.asarray(v, dtype=float) for k, v in cols.items()}
 
 
 @dataclass(frozen=True)

@@ -8,13 +8,21 @@ CRC-checks a chunk as mcap does (``lz4.frame``, ``zstandard``, ``zlib.crc32``), 
 records (opcode 0x05) of the wanted channels at their offsets. Record layout from the MCAP specification
 (https://mcap.dev/spec, "Message" and "Chunk"): opcode uint8, record length uint64, then channel_id uint16,
 sequence uint32, log_time uint64, publish_time uint64 and the data to the end of the record.
+
+:func:`indexed_messages` reads whole channels at once (what :func:`bench.analysis.summary.load_trace` needs): each
+chunk's Message Index records ("Message Index": opcode 0x07, record length uint64, channel_id uint16, then an
+array of (log_time uint64, offset uint64) prefixed by its byte length uint32) locate the wanted channels'
+messages, and their heads are read with numpy at those offsets: no Python step per record of the other channels,
+no record object per message.
 """
 from __future__ import annotations
 
 import struct
 import zlib
 from collections.abc import Iterator
-from typing import IO
+from typing import IO, NamedTuple
+
+import numpy as np
 
 from mcap.exceptions import UnsupportedCompressionError
 from mcap.stream_reader import CRCValidationError
@@ -34,6 +42,11 @@ _MESSAGE = 0x05
 _RECORD = struct.Struct("<BQ")  # opcode, length
 _MESSAGE_HEAD = struct.Struct("<HIQQ")  # channel_id, sequence, log_time, publish_time
 _HEAD = _RECORD.size + _MESSAGE_HEAD.size
+_INDEX = 0x07
+_INDEX_HEAD = struct.Struct("<BQHI")  # opcode, length, channel_id, byte length of the (log_time, offset) array
+_INDEX_ENTRY = np.dtype([("log_time", "<u8"), ("offset", "<u8")])
+#: byte positions in a Message record's head (opcode, length, channel_id, sequence, log_time, publish_time)
+_LENGTH_BYTES, _CHANNEL_BYTES, _LOG_TIME_BYTES = np.arange(1, 9), np.arange(9, 11), np.arange(15, 23)
 
 
 def chunk_records(chunk: Chunk) -> bytes:
@@ -104,3 +117,90 @@ def iter_chunked(stream: IO[bytes], summary, topics: set[str] | None) -> Iterato
         stream.seek(index.chunk_start_offset + 1 + 8)
         for msg in chunk_messages(chunk_records(Chunk.read(ReadDataStream(stream))), wanted):
             yield channels[msg.channel_id], msg
+
+
+class ChannelMessages(NamedTuple):
+    """One channel's messages in file order: log times [ns], positions in the file (ordinal of the chunk
+    times 2**40 plus the offset in its records: they order the messages of all channels as the file does), data."""
+
+    log_times: np.ndarray
+    positions: np.ndarray
+    data: list[bytes]
+
+
+def _field(heads: np.ndarray, columns: np.ndarray, dtype: str) -> np.ndarray:
+    """The little-endian field at byte ``columns`` of each row of ``heads`` (uint8, one record head per row)."""
+    return np.ascontiguousarray(heads[:, columns]).view(dtype)[:, 0]
+
+
+def _index_offsets(stream: IO[bytes], index, channel_id: int) -> np.ndarray:
+    """Offsets in the chunk's records of the messages of ``channel_id``, from its Message Index record, in file
+    order."""
+    stream.seek(index.message_index_offsets[channel_id])
+    opcode, _length, found, size = _INDEX_HEAD.unpack(stream.read(_INDEX_HEAD.size))
+    if opcode != _INDEX or found != channel_id or size % _INDEX_ENTRY.itemsize:
+        raise struct.error(f"no message index of channel {channel_id} at offset "
+                           f"{index.message_index_offsets[channel_id]}")
+    entries = np.frombuffer(stream.read(size), dtype=_INDEX_ENTRY)
+    if len(entries) * _INDEX_ENTRY.itemsize != size:
+        raise struct.error(f"the message index of channel {channel_id} runs past the end of the file")
+    return np.sort(entries["offset"].astype(np.int64))
+
+
+def _messages_at(data: bytes, offsets: np.ndarray, channel_id: int) -> tuple[np.ndarray, list[bytes]]:
+    """(log times, data) of the Message records of ``channel_id`` at ``offsets`` of the chunk's ``data``."""
+    if offsets.size and (offsets[0] < 0 or offsets[-1] + _HEAD > len(data)):
+        raise struct.error(f"a message index of channel {channel_id} points outside its chunk")
+    heads = np.frombuffer(data, dtype=np.uint8)[offsets[:, None] + np.arange(_HEAD)]
+    lengths = _field(heads, _LENGTH_BYTES, "<u8").astype(np.int64)
+    ends = offsets + _RECORD.size + lengths
+    if ((heads[:, 0] != _MESSAGE) | (_field(heads, _CHANNEL_BYTES, "<u2") != channel_id)
+            | (lengths < _MESSAGE_HEAD.size) | (ends > len(data))).any():
+        raise struct.error(f"a message index of channel {channel_id} points to no message of that channel")
+    starts = (offsets + _HEAD).tolist()
+    return (_field(heads, _LOG_TIME_BYTES, "<u8").astype(np.int64),
+            [data[a:b] for a, b in zip(starts, ends.tolist())])
+
+
+def indexed_messages(stream: IO[bytes], summary, channel_ids: set[int]) -> dict[int, ChannelMessages] | None:
+    """The messages of the channels ``channel_ids`` (those that have any), located by the chunks' message
+    indexes; None when the file cannot be read this way (a chunk without message indexes, no statistics to
+    check the counts against): the caller then parses the records.
+
+    Every message index entry must point at a Message record of its channel, and the messages found per
+    channel must number what the file's statistics count (a message the indexes left out is not lost silently).
+
+    Raises
+    ------
+    struct.error
+        A message index that points to no message of its channel, or counts that disagree.
+    mcap.exceptions.CRCValidationError, mcap.exceptions.UnsupportedCompressionError
+        As :func:`chunk_records`.
+    """
+    stats = summary.statistics
+    if stats is None:
+        return None
+    parts: dict[int, tuple[list[np.ndarray], list[np.ndarray], list[bytes]]] = {c: ([], [], []) for c in channel_ids}
+    for rank, index in enumerate(sorted(summary.chunk_indexes, key=lambda i: i.chunk_start_offset)):
+        if not index.message_index_offsets:
+            return None
+        held = sorted(channel_ids.intersection(index.message_index_offsets))
+        if not held:
+            continue
+        offsets = {cid: _index_offsets(stream, index, cid) for cid in held}
+        stream.seek(index.chunk_start_offset + 1 + 8)
+        data = chunk_records(Chunk.read(ReadDataStream(stream)))
+        for cid, at in offsets.items():
+            times, datas = _messages_at(data, at, cid)
+            parts[cid][0].append(times)
+            parts[cid][1].append((rank << 40) + at)
+            parts[cid][2].extend(datas)
+    found: dict[int, ChannelMessages] = {}
+    for cid, (times, positions, datas) in parts.items():
+        counted = stats.channel_message_counts.get(cid, 0)
+        if len(datas) != counted:
+            raise struct.error(f"the message indexes locate {len(datas)} messages of channel {cid}, the "
+                               f"statistics count {counted}")
+        if datas:
+            found[cid] = ChannelMessages(np.concatenate(times), np.concatenate(positions), datas)
+    return found

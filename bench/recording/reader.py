@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import can
+import numpy as np
 from mcap.exceptions import McapError
 from mcap.writer import MCAP0_MAGIC as MCAP_MAGIC
 from mcap.reader import make_reader
@@ -24,7 +25,7 @@ from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
 from bench.recording.atomic import no_such_file
-from bench.recording.chunks import iter_chunked
+from bench.recording.chunks import indexed_messages, iter_chunked
 from bench.recording.errors import RecordingError
 from bench.recording.schemas import RAW_TOPIC, frame_from_payload
 from bench.recording.timebase import start_ns_of
@@ -225,6 +226,40 @@ class Recording:
         topics = [topic] if isinstance(topic, str) else topic
         for channel, msg in self._iter(topics):
             yield channel.topic, msg.log_time, msg.data
+
+    def channel_payloads(self, topics: Iterable[str]) -> dict[str, tuple[np.ndarray, list[bytes]]]:
+        """topic -> (log times [ns] as int64, JSON bytes) of each of ``topics`` that has messages, in log-time
+        order, the topics in the order of their first message: :meth:`payloads` grouped by topic, for a caller
+        that reads whole channels (:func:`bench.analysis.summary.load_trace`). A finished file is read through
+        its message indexes (:func:`bench.recording.chunks.indexed_messages`), others record by record."""
+        wanted = set(topics)
+        summary = self._summary_read
+        found = None
+        if self._recovered is None and summary is not None and summary.chunk_indexes:
+            ids = {cid for cid, c in summary.channels.items() if c.topic in wanted}
+            if len({summary.channels[cid].topic for cid in ids}) == len(ids):  # one channel per topic
+                try:
+                    with _open(self.path) as f:
+                        found = indexed_messages(f, summary, ids)
+                except _READ_ERRORS as err:
+                    raise self._fail(err) from err
+        if found is None:
+            grouped: dict[str, tuple[list[int], list[bytes]]] = {}
+            for topic, log_time_ns, data in self.payloads(wanted):
+                times, datas = grouped.setdefault(topic, ([], []))
+                times.append(log_time_ns)
+                datas.append(data)
+            return {topic: (np.asarray(times, dtype=np.int64), datas) for topic, (times, datas) in grouped.items()}
+        ordered: dict[int, tuple[np.ndarray, list[bytes], tuple[int, int]]] = {}
+        for cid, m in found.items():
+            if np.all(m.log_times[1:] >= m.log_times[:-1]):  # the bench's files: already in log-time order
+                times, datas, first = m.log_times, m.data, 0
+            else:  # log time, then file order (the order of payloads())
+                order = np.lexsort((m.positions, m.log_times))
+                times, datas, first = m.log_times[order], [m.data[i] for i in order.tolist()], int(order[0])
+            ordered[cid] = (times, datas, (int(times[0]), int(m.positions[first])))
+        return {summary.channels[cid].topic: (times, datas)
+                for cid, (times, datas, _first) in sorted(ordered.items(), key=lambda item: item[1][2])}
 
     def frames(self) -> Iterator[RecordedFrame]:
         """The CAN frames of ``/can/raw`` in log-time order (equal times in bus order)."""
