@@ -2,5 +2,5 @@ import sys
 
 from bench.cli import main, skip_mf4_support
 
-skip_mf4_support(sys.argv[1:])  # a real-time node process: no MF4, a second less of start-up
+skip_mf4_support(sys.argv[1:])  # a node process or a scenario-running command: no MF4, less start-up
 sys.exit(main())

@@ -46,8 +46,9 @@ COMMANDS = {
 COMMANDS_PACKAGE = "bench.commands"
 
 
-#: the commands that never read or write ASAM MDF4 (``.mf4``): the real-time node processes
-NO_MF4_COMMANDS = frozenset({"plant", "controller", "record"})
+#: the commands that never read or write ASAM MDF4 (``.mf4``): the real-time node processes, and the commands
+#: that run scenarios and write MCAP only (``bench run`` pays ~0.45 s of its start for asammdf otherwise)
+NO_MF4_COMMANDS = frozenset({"plant", "controller", "record", "run", "compare", "faults", "tune"})
 
 
 def skip_mf4_support(argv: Sequence[str]) -> bool:

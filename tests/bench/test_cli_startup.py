@@ -108,3 +108,23 @@ def test_the_controller_process_imports_filterpy_before_its_first_cycle():
 
     process_group(RunSpec(), "controller", codec=Codec.from_dbc())
     assert estimator.kf_predict is predict
+
+
+_NO_MF4_PROBE = """
+import json, sys
+sys.modules["asammdf"] = None  # as skip_mf4_support leaves it
+from bench.cli import NO_MF4_COMMANDS, build_parser
+build_parser(sorted(NO_MF4_COMMANDS))
+print(json.dumps(sorted(m for m in ("bench.recording.convert", "bench.replay") if m in sys.modules)))
+"""
+
+
+def test_the_commands_that_skip_mf4_support_load_nothing_that_reads_or_writes_logs_of_other_formats():
+    """The commands of NO_MF4_COMMANDS (bench run among them) import, with asammdf absent, neither the log
+    conversion nor the replay (the modules that read or write logs of other formats): a command that starts to
+    need MF4 shows here before a user finds .mf4 unsupported."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run([sys.executable, "-c", _NO_MF4_PROBE], capture_output=True, text=True, env=env,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout) == []
