@@ -2,10 +2,12 @@
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from bench.analysis.summary import Trace
+if TYPE_CHECKING:  # the plot process (bench.analysis.plot_process) imports neither python-can nor mcap
+    from bench.analysis.summary import Trace
 
 _EMPTY = np.zeros(0)
 

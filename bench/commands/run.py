@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime
 import sys
 import time
@@ -9,6 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from bench.analysis.metrics import metrics_from_recording
+from bench.analysis.plot_process import PlotProcess
 from bench.analysis.summary import load_trace, summarize
 from bench.argtypes import duration_value, seed_value
 from bench.canbus.codec import Codec
@@ -17,7 +19,7 @@ from bench.commands.options import add_dbc_option
 from bench.commands.node_common import add_controller_options, spec_from_args
 from bench.commands.options import add_law_options
 from bench.commands.run_realtime import run_realtime_command
-from bench.commands.run_report import announce_recording, print_run
+from bench.commands.run_report import announce_recording
 from bench.recording.atomic import claim_fresh, claim_output
 from bench.recording.timebase import DEFAULT_START, parse_start_time
 from bench.run.assembly import run_lockstep
@@ -108,24 +110,32 @@ def run(args: argparse.Namespace) -> int:
         last[0] = t
 
     start = time.perf_counter()
+    plotter = None if args.no_plot else PlotProcess()  # its imports overlap the run
     try:
         with live_server(args, pace=True) as live:
             done = run_lockstep(spec, out_path=claim, progress=progress, live=live)
     except BaseException:
         claim.discard()  # nothing half-written stays behind, and only this run's own file is removed
+        if plotter is not None:
+            plotter.close()
         raise
     finally:
         bar.close()
     wall = time.perf_counter() - start
-    trace = load_trace(path)
-    result = done.result
-    db_names = {}
-    for ident, n in result.frames.items():
-        db_names[db.get_message_by_frame_id(ident).name] = n
-    summary = summarize(trace, scenario=scenario.name, seed=args.seed, law=done.law, duration_s=duration,
-                        frames=db_names, bus_load=result.bus_load, bad_frames=done.bad_frames, wall_s=wall)
-    print_run(path, trace, summary, title=f"{scenario.name}  seed {args.seed}  {done.law}",
-              wheel_radius=scenario.drive.wheel_radius, plot=not args.no_plot)
-
-    print(metrics_from_recording(path, trace=trace))
+    with plotter or contextlib.nullcontext():
+        trace = load_trace(path)
+        result = done.result
+        db_names = {}
+        for ident, n in result.frames.items():
+            db_names[db.get_message_by_frame_id(ident).name] = n
+        summary = summarize(trace, scenario=scenario.name, seed=args.seed, law=done.law, duration_s=duration,
+                            frames=db_names, bus_load=result.bus_load, bad_frames=done.bad_frames, wall_s=wall)
+        title = f"{scenario.name}  seed {args.seed}  {done.law}"
+        if plotter is not None:  # drawn in the plot process while the metrics are computed here
+            plotter.submit(trace, path.with_suffix(".png"), title=title, wheel_radius=scenario.drive.wheel_radius)
+        metrics = metrics_from_recording(path, trace=trace)
+        if plotter is not None:
+            print(f"plot      {plotter.wait()}")
+    print(summary)
+    print(metrics)
     return 0

@@ -1,5 +1,5 @@
-"""The report of ``bench run``, lockstep or ``--realtime``: where the recording goes (first), its plot, its
-summary."""
+"""The report of ``bench run``: where the recording goes (first), its plot, its summary (the lockstep command
+draws its plot in a :class:`bench.analysis.plot_process.PlotProcess`, ``--realtime`` through :func:`print_run`)."""
 from __future__ import annotations
 
 from pathlib import Path

@@ -26,13 +26,13 @@ import subprocess
 import sys
 import threading
 from collections.abc import Iterable, Mapping
-from pathlib import Path
 from typing import IO, Any
 
 import can
 import cantools
 
 from bench.canbus.codec import Codec
+from bench.child_env import child_environment
 from bench.recording.atomic import OutputClaim, claim_output
 from bench.recording.errors import RecordingError
 from bench.recording.fields import frame_fields, message_from_fields
@@ -167,11 +167,8 @@ class RecorderProcess:
                    "chunk_size": int(chunk_size), "time_base": time_base}
         claim = output if isinstance(output, OutputClaim) else claim_output(output)
         self._name = str(claim.final)
-        root = str(Path(__file__).resolve().parents[2])  # the directory holding the bench package
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
         self._process = subprocess.Popen([sys.executable, "-c", CHILD_BOOT], stdin=subprocess.PIPE,
-                                         stdout=subprocess.PIPE, env=env)
+                                         stdout=subprocess.PIPE, env=child_environment())
         self._outbox: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
         self._outbox.put(_frame((_START, claim, str(dbc_file), bool(codec_decode), options)))
         self._batch: list[tuple[Any, ...]] = []
