@@ -12,7 +12,7 @@ the array), same matplotlib. Example::
         ...                             # the metrics
         plotter.wait()                  # the PNG is written (or PlotError)
 
-The child is ``python -m bench.analysis.plot_process``; it reads one pickled request, or nothing (end of input:
+The child is ``python -m bench.analysis.plot_child``; it reads one pickled request, or nothing (end of input:
 the command stopped before the run ended, no PNG), and reports an error as one line on its stderr.
 """
 from __future__ import annotations
@@ -45,7 +45,7 @@ class PlotProcess:
 
     def __init__(self) -> None:
         self._stderr = tempfile.TemporaryFile()  # a file, not a pipe: a long traceback cannot block the child
-        self._process = subprocess.Popen([sys.executable, "-m", "bench.analysis.plot_process"],
+        self._process = subprocess.Popen([sys.executable, "-m", "bench.analysis.plot_child"],
                                          stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self._stderr,
                                          env=child_environment())
         self._png: Path | None = None
@@ -106,29 +106,3 @@ class PlotProcess:
     def __exit__(self, *exc: Any) -> None:
         if exc[0] is not None or self._png is None:
             self.close()
-
-
-def serve() -> int:
-    """The child: import, read one request from stdin, draw it; exit 0 (also when stdin ends without one), or
-    print the error on stderr and exit 1."""
-    # the imports are what the child does during the run: matplotlib's figure, the Agg canvas and PIL's PNG
-    from matplotlib.backends import backend_agg  # noqa: F401
-    from matplotlib.figure import Figure  # noqa: F401
-    from PIL import PngImagePlugin  # noqa: F401
-
-    from bench.analysis.plots import plot_run
-
-    data = sys.stdin.buffer.read()
-    if not data:
-        return 0
-    try:
-        trace, png, title, wheel_radius = pickle.loads(data)
-        plot_run(trace, png, title=title, wheel_radius=wheel_radius)
-    except Exception as err:  # reported to the parent, which names the PNG
-        print(f"{type(err).__name__}: {err}", file=sys.stderr)
-        return 1
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(serve())
