@@ -37,10 +37,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import expm
 
+from .frozen import build
 from .params import EstimatorParams, WheelsetModel
 
 OMEGA, SPEED, MU, MU_DOT, ACCEL_BIAS = range(5)
@@ -71,12 +73,16 @@ class FilterMatrices:
     """Discrete model of the adhesion filter: x_{k+1} = F x_k + B T_k + w_k, w ~ N(0, Q).
 
     F : (n, n), B : (n,) [per N m], Q : (n, n), dt [s]; n = :func:`state_size` (4 or 5).
+    H_omega, H_speed : the measurement rows (1, n) of :func:`omega_row` and :func:`speed_row`, read-only
+    (:func:`filter_matrices` sets them, so the update need not build them on every step; None: built)
     """
 
     F: np.ndarray
     B: np.ndarray
     Q: np.ndarray
     dt: float
+    H_omega: np.ndarray | None = None
+    H_speed: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -124,7 +130,13 @@ def filter_matrices(model: WheelsetModel, est: EstimatorParams) -> FilterMatrice
     aug[:k, :k] = a
     aug[:k, k] = b
     bd = expm(aug * dt)[:k, k]
-    return FilterMatrices(F=f, B=bd, Q=q, dt=dt)
+    return FilterMatrices(F=f, B=bd, Q=q, dt=dt, H_omega=_read_only(omega_row(est)),
+                          H_speed=_read_only(speed_row(model, est)))
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
 
 
 def initial_state(model: WheelsetModel, est: EstimatorParams, *, omega: float, speed: float
@@ -177,8 +189,7 @@ def predict(x: np.ndarray, p: np.ndarray, torque: float, mats: FilterMatrices, *
     decel = model.resistance_accel(float(x[SPEED])) if model is not None else 0.0
     x, p = plain_predict(x, p, mats.F, mats.Q, float(torque), mats.B)
     if decel:
-        x = x.copy()
-        x[SPEED] -= decel * mats.dt
+        x[SPEED] -= decel * mats.dt             # plain_predict's x is a new array
     return x, p
 
 
@@ -186,17 +197,22 @@ def plain_predict(x: np.ndarray, p: np.ndarray, f: np.ndarray, q: np.ndarray, u:
                   ) -> tuple[np.ndarray, np.ndarray]:
     """filterpy's ``predict(x, P, F=f, Q=q, u=u, B=b)`` (fading memory 1): the same numpy operations in the
     same order, x = F x + B u and P = F P F' + Q, without its generic checks (its factor alpha² = 1 multiplies
-    exactly), so the result is bit for bit filterpy's (tested) and the step needs no filterpy import."""
-    return np.dot(f, x) + np.dot(b, u), np.dot(np.dot(f, p), f.T) + q
+    exactly), so the result is bit for bit filterpy's (tested) and the step needs no filterpy import. The products
+    are the arrays' ``dot`` methods: numpy's C ``PyArray_MatrixProduct2``, which ``numpy.dot`` calls after its
+    ``__array_function__`` dispatch (~0.5 us each)."""
+    return f.dot(x) + b.dot(u), f.dot(p).dot(f.T) + q
 
 
-def update(x: np.ndarray, p: np.ndarray, inputs: EstimatorInputs, model: WheelsetModel, est: EstimatorParams
-           ) -> tuple[np.ndarray, np.ndarray]:
-    """Pure measurement update with whichever of wheel speed / ground speed arrived (none: unchanged)."""
+def update(x: np.ndarray, p: np.ndarray, inputs: EstimatorInputs, model: WheelsetModel, est: EstimatorParams, *,
+           mats: FilterMatrices | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Pure measurement update with whichever of wheel speed / ground speed arrived (none: unchanged); the
+    measurement rows are those of ``mats`` when it has them (the same numbers)."""
     if inputs.omega is not None:
-        x, p = scalar_update(x, p, float(inputs.omega), est.sigma_omega ** 2, omega_row(est))
+        h = mats.H_omega if mats is not None and mats.H_omega is not None else omega_row(est)
+        x, p = scalar_update(x, p, float(inputs.omega), est.sigma_omega ** 2, h)
     if inputs.speed is not None:
-        x, p = scalar_update(x, p, float(inputs.speed), radar_variance(inputs.speed, est), speed_row(model, est))
+        h = mats.H_speed if mats is not None and mats.H_speed is not None else speed_row(model, est)
+        x, p = scalar_update(x, p, float(inputs.speed), radar_variance(inputs.speed, est), h)
     return x, p
 
 
@@ -207,18 +223,25 @@ def scalar_update(x: np.ndarray, p: np.ndarray, z: float, r: float, h: np.ndarra
     The same numpy operations in the same order (Joseph form P = (I - K H) P (I - K H)' + K r K'), so the
     result is bit for bit filterpy's (tested); only the generic shape handling goes, and filterpy's
     ``linalg.inv`` of the 1x1 innovation covariance becomes ``1.0 / S`` (LAPACK's 1x1 inverse is that one
-    correctly rounded division). ~10 us instead of ~60 us.
+    correctly rounded division), and the products are the arrays' ``dot`` methods (:func:`plain_predict`).
+    ~10 us instead of ~60 us.
 
     Parameters
     ----------
     x : (n,) state, p : (n, n) covariance, z : measurement, r : its variance, h : (1, n) measurement row
     """
-    y = z - np.dot(h, x)
+    y = z - h.dot(x)
     ht = h.T
-    k = np.dot(np.dot(p, ht), 1.0 / (np.dot(np.dot(h, p), ht) + r))
-    x = x + np.dot(k, y)
-    i_kh = np.eye(x.shape[0]) - np.dot(k, h)
-    return x, np.dot(np.dot(i_kh, p), i_kh.T) + np.dot(k * r, k.T)
+    k = p.dot(ht).dot(1.0 / (h.dot(p).dot(ht) + r))
+    x = x + k.dot(y)
+    i_kh = _identity(x.shape[0]) - k.dot(h)
+    return x, i_kh.dot(p).dot(i_kh.T) + (k * r).dot(k.T)
+
+
+@lru_cache(maxsize=8)
+def _identity(n: int) -> np.ndarray:
+    """``numpy.eye(n)``, read-only (built once)."""
+    return _read_only(np.eye(n))
 
 
 def omega_row(est: EstimatorParams) -> np.ndarray:
@@ -240,7 +263,7 @@ def step(x: np.ndarray, p: np.ndarray, inputs: EstimatorInputs, mats: FilterMatr
     """One filter step: predict with the torque (and the model's running resistance), then update with the
     measurements that arrived."""
     x, p = predict(x, p, inputs.torque, mats, model=model)
-    return update(x, p, inputs, model, est)
+    return update(x, p, inputs, model, est, mats=mats)
 
 
 def small_inv(s: np.ndarray) -> np.ndarray:
@@ -369,21 +392,28 @@ def dither_slope_step(state: DitherSlopeState, z: float, xi: float, mu: float, e
     xi, mu : creepage and traction coefficient estimates [-]
     """
     if not active:
-        return DitherSlopeState(history=state.history, num=state.num, den=state.den, err=state.err)
+        return build(DitherSlopeState, history=state.history, head=0, count=0, num=state.num, den=state.den,
+                     err=state.err)
     lag = state.history.shape[0]
     old = state.history[state.head]                 # a view: the state's ring is never written
     history = state.history.copy()
     history[state.head] = (z, xi, mu)
     head, count = (state.head + 1) % lag, state.count + 1
     if count <= lag:
-        return DitherSlopeState(history=history, head=head, count=count, num=state.num, den=state.den,
-                                err=state.err)
+        return build(DitherSlopeState, history=history, head=head, count=count, num=state.num, den=state.den,
+                     err=state.err)
     dz, dxi, dmu = z - old[0], xi - old[1], mu - old[2]
-    lam = float(np.exp(-est.dt / est.slope_tau))
-    s_prev = clip_scalar(dither_slope(state, est)[0], -est.slope_limit, est.slope_limit)
+    lam = _forgetting(est.dt, est.slope_tau)
+    s_prev = clip_scalar(_slope_mean(state, est), -est.slope_limit, est.slope_limit)
     e = dmu - s_prev * dxi
-    return DitherSlopeState(history=history, head=head, count=count, num=lam * state.num + dz * dmu,
-                            den=lam * state.den + dz * dxi, err=lam * lam * state.err + (dz * e) ** 2)
+    return build(DitherSlopeState, history=history, head=head, count=count, num=lam * state.num + dz * dmu,
+                 den=lam * state.den + dz * dxi, err=lam * lam * state.err + (dz * e) ** 2)
+
+
+@lru_cache(maxsize=16)
+def _forgetting(dt: float, tau: float) -> float:
+    """The slope sums' factor per step, exp(-dt / tau) (numpy's, computed once)."""
+    return float(np.exp(-dt / tau))
 
 
 def dither_ring_range(state: DitherSlopeState) -> float:
@@ -402,8 +432,11 @@ def dither_slope(state: DitherSlopeState, est: EstimatorParams) -> tuple[float, 
     sum(dz dxi), regularises the ratio while the sums are empty. The spread is the IV sandwich
     sqrt(sum w^2 dz^2 e^2) / |sum w dz dxi|, inflated by sqrt(m) for the overlapping lag-m differences.
     """
-    lag = state.history.shape[0]
     w0 = est.slope_prior_weight
-    den = state.den + w0
-    std = np.sqrt(state.err * lag + (w0 * est.slope_prior_std) ** 2) / abs(den)
-    return float(state.num / den), float(std)
+    std = np.sqrt(state.err * state.history.shape[0] + (w0 * est.slope_prior_std) ** 2) / abs(state.den + w0)
+    return _slope_mean(state, est), float(std)
+
+
+def _slope_mean(state: DitherSlopeState, est: EstimatorParams) -> float:
+    """The slope estimate dmu/dxi [-] of :func:`dither_slope` (without its spread)."""
+    return float(state.num / (state.den + est.slope_prior_weight))

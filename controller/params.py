@@ -16,8 +16,6 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
-import numpy as np
-
 from plant.errors import ParameterError, check_positive, check_range
 
 from .torsional_damping import TorsionDampingParams
@@ -26,6 +24,12 @@ from .torsional_damping import TorsionDampingParams
 def _check(obj: object, specs: dict[str, tuple[float | None, float | None, str]]) -> None:
     for name, (low, high, unit) in specs.items():
         check_range(name, getattr(obj, name), low, high, unit=unit)
+
+
+def sign(x: float) -> float:
+    """``float(numpy.sign(x))`` of one float without numpy's ~1 us: 1.0 above 0, -1.0 below, 0.0 for either
+    zero, NaN for NaN (tested bit for bit)."""
+    return 1.0 if x > 0.0 else -1.0 if x < 0.0 else 0.0 if x == 0.0 else float(x)
 
 
 @dataclass(frozen=True)
@@ -70,7 +74,7 @@ class WheelsetModel:
         """Deceleration [m/s^2] by the nominal running resistance at ``speed`` [m/s]: (A + B|v| + C v^2)/M,
         signed as the speed (0 at standstill)."""
         v = abs(speed)
-        return float(np.sign(speed)) * (self.davis_a + (self.davis_b + self.davis_c * v) * v) / self.vehicle_mass
+        return sign(speed) * (self.davis_a + (self.davis_b + self.davis_c * v) * v) / self.vehicle_mass
 
     def creep_pole(self, speed: float, slope: float) -> float:
         """a = N R^2 s / (J max(v, v_reg)) [1/s]: pole of the linearised creepage dynamics.

@@ -64,6 +64,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .creepage_loop import scheduled_pi
+from .frozen import build
 from .estimator import (MU, SPEED, DitherSlopeState, EstimatorInputs, FilterMatrices, clip_scalar, creepage,
                         dither_lag_steps, dither_ring_range, dither_slope, dither_slope_init, dither_slope_step,
                         filter_matrices, initial_state, reseed)
@@ -176,10 +177,9 @@ def _outputs(state: ControllerState, params: SlipControllerParams, *,
     if estimates is None:
         estimates = creepage(state.x, state.P, params.model) + dither_slope(state.slope, params.estimator)
     xi, xi_var, slope, slope_std = estimates
-    return ControllerOutputs(torque_request=state.torque, mu=float(state.x[MU]), creepage=xi,
-                             slope=slope, setpoint=state.setpoint, mode=state.mode,
-                             mu_std=_sqrt(float(state.P[MU, MU])), creepage_std=_sqrt(xi_var),
-                             slope_std=slope_std)
+    return build(ControllerOutputs, torque_request=state.torque, mu=float(state.x[MU]), creepage=xi, slope=slope,
+                 setpoint=state.setpoint, mode=state.mode, mu_std=_sqrt(float(state.P[MU, MU])),
+                 creepage_std=_sqrt(xi_var), slope_std=slope_std)
 
 
 def _dither(time: float, params: SlipControllerParams) -> float:
@@ -277,8 +277,8 @@ def _estimate(state: ControllerState, inputs: ControllerInputs, got: _Received, 
         x, p = reseed(x, p, model, params.estimator, torque=got.feedback)        # clean restart (docstring)
         slope_state = dither_slope_init(dither_lag_steps(pk.dither_period, params.dt))
         torque, integ = min(torque, max(got.feedback, 0.0)), 0.0
-    x, p = estimator_step(x, p, EstimatorInputs(torque=got.feedback, omega=inputs.wheel_speed,
-                                                speed=inputs.ground_speed), mats, model, params.estimator)
+    x, p = estimator_step(x, p, build(EstimatorInputs, torque=got.feedback, omega=inputs.wheel_speed,
+                                      speed=inputs.ground_speed), mats, model, params.estimator)
     return x, p, slope_state, mode, torque, integ
 
 
@@ -395,11 +395,10 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
         if torque >= demand and xi < pk.engage_ratio * sp:
             mode = Mode.ADHESION
     torque = float(clip_scalar(min(torque, last_torque + prot.torque_rate * dt), 0.0, demand))
-    state = ControllerState(mode=mode, time=state.time + dt, x=x, P=p, slope=slope_state, setpoint=sp,
-                            kappa=kappa, integrator=integ, torque=torque, torque_feedback=got.feedback,
-                            demand=demand, creepage=xi, mu_ref=mu_ref, wheel_age=got.wheel_age,
-                            torque_age=got.torque_age, radar_age=got.radar_age, torsion=tors,
-                            sweep_mu=sweep_mu, sweep_xi=sweep_xi)
+    state = build(ControllerState, mode=mode, time=state.time + dt, x=x, P=p, slope=slope_state, setpoint=sp,
+                  kappa=kappa, integrator=integ, torque=torque, torque_feedback=got.feedback, demand=demand,
+                  creepage=xi, mu_ref=mu_ref, wheel_age=got.wheel_age, torque_age=got.torque_age,
+                  radar_age=got.radar_age, torsion=tors, sweep_mu=sweep_mu, sweep_xi=sweep_xi)
     return state, _outputs(state, params, estimates=estimates)
 
 

@@ -1,6 +1,9 @@
 """The controller's fast paths give filterpy's and numpy's numbers bit for bit (recordings stay byte-identical)."""
 from __future__ import annotations
 
+import dataclasses
+import pickle
+
 import numpy as np
 import pytest
 from filterpy.kalman import predict as kf_predict
@@ -8,11 +11,14 @@ from filterpy.kalman import update as kf_update
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from controller.estimator import (EstimatorInputs, clip_scalar, filter_matrices, initial_state, omega_row,
-                                  plain_predict, small_inv, scalar_update, speed_row)
+from controller.estimator import (SPEED, DitherSlopeState, EstimatorInputs, clip_scalar, dither_slope,
+                                  dither_slope_init, dither_slope_step, filter_matrices, initial_state, omega_row,
+                                  plain_predict, predict, small_inv, scalar_update, speed_row)
 from controller.estimator import step as estimator_step
-from controller.params import EstimatorParams, SlipControllerParams
-from controller.slip_controller import ControllerInputs, SlipController, _outputs
+from controller.frozen import build
+from controller.params import EstimatorParams, SlipControllerParams, WheelsetModel, sign
+from controller.slip_controller import (ControllerInputs, ControllerOutputs, ControllerState, SlipController,
+                                        _outputs)
 
 finite = st.floats(-1e6, 1e6, allow_nan=False)
 edge = st.sampled_from([0.0, -0.0, 1.0, -1.0, np.inf, -np.inf, np.nan, 5e-324])
@@ -114,3 +120,99 @@ def test_step_outputs_are_those_of_its_state(setpoint) -> None:
         modes.add(out.mode)
         assert out == _outputs(ctrl.state, ctrl.params)
     assert len(modes) >= 4
+
+
+def _values(cls, rng):
+    """A value for every field of ``cls`` (floats, ints, arrays and None, by the field's default)."""
+    out = {}
+    for f in dataclasses.fields(cls):
+        default = f.default
+        out[f.name] = (rng.normal(size=3) if default is dataclasses.MISSING and f.name == "history"
+                       else float(rng.normal()) if isinstance(default, float) or default is dataclasses.MISSING
+                       else int(rng.integers(5)) if isinstance(default, int) else None)
+    return out
+
+
+@pytest.mark.parametrize("cls", [ControllerState, ControllerOutputs, DitherSlopeState, EstimatorInputs])
+def test_build_gives_the_constructors_instance(cls) -> None:
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        values = _values(cls, rng)
+        ref, fast = cls(**values), build(cls, **values)
+        assert type(fast) is cls and list(vars(fast)) == list(vars(ref)) == [f.name for f in dataclasses.fields(cls)]
+        assert all(getattr(fast, k) is getattr(ref, k) for k in values)
+        assert pickle.dumps(fast) == pickle.dumps(ref)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            fast.__setattr__(dataclasses.fields(cls)[0].name, 1.0)
+
+
+@given(x=st.one_of(finite, edge, st.floats(allow_nan=True, allow_infinity=True)))
+def test_sign_is_numpys_sign_bit_for_bit(x) -> None:
+    assert _bits(sign(x)) == _bits(float(np.sign(x))) and type(sign(x)) is float
+
+
+def test_the_filter_matrices_carry_the_measurement_rows_read_only() -> None:
+    for est in (EstimatorParams(), EstimatorParams(accel_bias_noise=1e-6)):
+        model = WheelsetModel(vehicle_mass=50e3)
+        mats = filter_matrices(model, est)
+        assert _bits(mats.H_omega) == _bits(omega_row(est)) and _bits(mats.H_speed) == _bits(speed_row(model, est))
+        assert not mats.H_omega.flags.writeable and not mats.H_speed.flags.writeable
+        assert mats.H_omega.shape == omega_row(est).shape and mats.H_speed.shape == speed_row(model, est).shape
+
+
+def test_predict_leaves_its_inputs_alone() -> None:
+    model = WheelsetModel(davis_a=600.0, davis_b=10.0, davis_c=1.0)
+    est = EstimatorParams()
+    x, p = initial_state(model, est, omega=20.0, speed=9.9)
+    x0, p0 = x.copy(), p.copy()
+    mats = filter_matrices(model, est)
+    x1, _ = predict(x, p, 30e3, mats, model=model)
+    x_plain, _ = plain_predict(x, p, mats.F, mats.Q, 30e3, mats.B)
+    assert _bits(x) == _bits(x0) and _bits(p) == _bits(p0)
+    assert x1[SPEED] == x_plain[SPEED] - model.resistance_accel(9.9) * mats.dt    # the resistance, in place
+
+
+def _reference_dither_slope_step(state, z, xi, mu, est, *, active=True):
+    """The slope estimator's step as it was written before its fast paths (numpy's exp and the full slope)."""
+    if not active:
+        return DitherSlopeState(history=state.history, num=state.num, den=state.den, err=state.err)
+    lag = state.history.shape[0]
+    old = state.history[state.head]
+    history = state.history.copy()
+    history[state.head] = (z, xi, mu)
+    head, count = (state.head + 1) % lag, state.count + 1
+    if count <= lag:
+        return DitherSlopeState(history=history, head=head, count=count, num=state.num, den=state.den,
+                                err=state.err)
+    dz, dxi, dmu = z - old[0], xi - old[1], mu - old[2]
+    lam = float(np.exp(-est.dt / est.slope_tau))
+    w0 = est.slope_prior_weight
+    s_prev = clip_scalar(float(state.num / (state.den + w0)), -est.slope_limit, est.slope_limit)
+    e = dmu - s_prev * dxi
+    return DitherSlopeState(history=history, head=head, count=count, num=lam * state.num + dz * dmu,
+                            den=lam * state.den + dz * dxi, err=lam * lam * state.err + (dz * e) ** 2)
+
+
+def _reference_dither_slope(state, est):
+    lag = state.history.shape[0]
+    w0 = est.slope_prior_weight
+    den = state.den + w0
+    std = np.sqrt(state.err * lag + (w0 * est.slope_prior_std) ** 2) / abs(den)
+    return float(state.num / den), float(std)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), lag=st.integers(1, 50), tau=st.floats(0.01, 5.0))
+def test_the_dither_slope_estimator_is_its_reference_bit_for_bit(seed, lag, tau) -> None:
+    rng = np.random.default_rng(seed)
+    est = EstimatorParams(slope_tau=tau)
+    fast = ref = dither_slope_init(lag)
+    for k in range(400):
+        z = 0.002 * (1 if (k // lag) % 2 else -1)
+        xi, mu = float(0.02 + z + rng.normal(0, 1e-3)), float(0.3 + 5 * z + rng.normal(0, 1e-3))
+        active = rng.random() > 0.02
+        fast = dither_slope_step(fast, z, xi, mu, est, active=active)
+        ref = _reference_dither_slope_step(ref, z, xi, mu, est, active=active)
+        assert (fast.head, fast.count) == (ref.head, ref.count) and _bits(fast.history) == _bits(ref.history)
+        assert _bits([fast.num, fast.den, fast.err]) == _bits([ref.num, ref.den, ref.err])
+        assert _bits(dither_slope(fast, est)) == _bits(_reference_dither_slope(ref, est))
