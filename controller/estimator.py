@@ -223,8 +223,9 @@ def scalar_update(x: np.ndarray, p: np.ndarray, z: float, r: float, h: np.ndarra
     The same numpy operations in the same order (Joseph form P = (I - K H) P (I - K H)' + K r K'), so the
     result is bit for bit filterpy's (tested); only the generic shape handling goes, and filterpy's
     ``linalg.inv`` of the 1x1 innovation covariance becomes ``1.0 / S`` (LAPACK's 1x1 inverse is that one
-    correctly rounded division), and the products are the arrays' ``dot`` methods (:func:`plain_predict`).
-    ~10 us instead of ~60 us.
+    correctly rounded division), the innovation's variance and its inverse are numpy scalars instead of 1x1
+    arrays (the same roundings; ``dot`` takes either as the same scalar), and the products are the arrays'
+    ``dot`` methods (:func:`plain_predict`). ~10 us instead of ~60 us.
 
     Parameters
     ----------
@@ -232,7 +233,8 @@ def scalar_update(x: np.ndarray, p: np.ndarray, z: float, r: float, h: np.ndarra
     """
     y = z - h.dot(x)
     ht = h.T
-    k = p.dot(ht).dot(1.0 / (h.dot(p).dot(ht) + r))
+    s = h.dot(p).dot(ht)[0, 0] + r      # a numpy float64: the (1, 1) array's number, numpy's rounding
+    k = p.dot(ht).dot(1.0 / s)          # the same daxpy as with the (1, 1) array (numpy's scalar path)
     x = x + k.dot(y)
     i_kh = _identity(x.shape[0]) - k.dot(h)
     return x, i_kh.dot(p).dot(i_kh.T) + (k * r).dot(k.T)
@@ -281,8 +283,9 @@ def clip_scalar(x: float, low: float, high: float) -> float:
 
 
 def creepage(x: np.ndarray, p: np.ndarray, model: WheelsetModel) -> tuple[float, float]:
-    """Creepage xi = (omega R - v)/max(|v|, v_reg) [-] of the state and its variance (first order)."""
-    omega, v = float(x[OMEGA]), float(x[SPEED])
+    """Creepage xi = (omega R - v)/max(|v|, v_reg) [-] of the state and its variance (first order), in Python
+    floats (the elements' values: the same IEEE operations as on numpy's scalars)."""
+    omega, v = x.item(OMEGA), x.item(SPEED)
     r = model.wheel_radius
     if abs(v) > model.v_reg:
         xi = (omega * r - v) / abs(v)
@@ -290,8 +293,9 @@ def creepage(x: np.ndarray, p: np.ndarray, model: WheelsetModel) -> tuple[float,
     else:
         xi = (omega * r - v) / model.v_reg
         g = (r / model.v_reg, -1.0 / model.v_reg)
-    var = g[0] * g[0] * p[OMEGA, OMEGA] + 2.0 * g[0] * g[1] * p[OMEGA, SPEED] + g[1] * g[1] * p[SPEED, SPEED]
-    return xi, float(var)
+    var = (g[0] * g[0] * p.item(OMEGA, OMEGA) + 2.0 * g[0] * g[1] * p.item(OMEGA, SPEED)
+           + g[1] * g[1] * p.item(SPEED, SPEED))
+    return xi, var
 
 
 class AdhesionEstimator:
@@ -392,22 +396,23 @@ def dither_slope_step(state: DitherSlopeState, z: float, xi: float, mu: float, e
     xi, mu : creepage and traction coefficient estimates [-]
     """
     if not active:
-        return build(DitherSlopeState, history=state.history, head=0, count=0, num=state.num, den=state.den,
-                     err=state.err)
+        return build(DitherSlopeState, {"history": state.history, "head": 0, "count": 0, "num": state.num,
+                                        "den": state.den, "err": state.err})
     lag = state.history.shape[0]
     old = state.history[state.head]                 # a view: the state's ring is never written
     history = state.history.copy()
     history[state.head] = (z, xi, mu)
     head, count = (state.head + 1) % lag, state.count + 1
     if count <= lag:
-        return build(DitherSlopeState, history=history, head=head, count=count, num=state.num, den=state.den,
-                     err=state.err)
+        return build(DitherSlopeState, {"history": history, "head": head, "count": count, "num": state.num,
+                                        "den": state.den, "err": state.err})
     dz, dxi, dmu = z - old[0], xi - old[1], mu - old[2]
     lam = _forgetting(est.dt, est.slope_tau)
     s_prev = clip_scalar(_slope_mean(state, est), -est.slope_limit, est.slope_limit)
     e = dmu - s_prev * dxi
-    return build(DitherSlopeState, history=history, head=head, count=count, num=lam * state.num + dz * dmu,
-                 den=lam * state.den + dz * dxi, err=lam * lam * state.err + (dz * e) ** 2)
+    return build(DitherSlopeState, {"history": history, "head": head, "count": count,
+                                    "num": lam * state.num + dz * dmu, "den": lam * state.den + dz * dxi,
+                                    "err": lam * lam * state.err + (dz * e) ** 2})
 
 
 @lru_cache(maxsize=16)

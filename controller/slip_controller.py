@@ -83,6 +83,11 @@ class Mode(IntEnum):
     SENSOR_TIMEOUT = 4
 
 
+#: the members as module constants for the step (the same objects): on Python 3.11 an enum member read from its
+#: class goes through a Python-level descriptor, ~1,000 instructions each
+_INIT, _ADHESION, _PEAK_SEEKING, _MACRO_SLIP_RECOVERY, _SENSOR_TIMEOUT = Mode
+
+
 @dataclass(frozen=True)
 class ControllerInputs:
     """Frames received during one step (``None``: missing or late) and the driver's demand.
@@ -160,9 +165,10 @@ def _sqrt(x: float) -> float:
     return math.sqrt(x) if x >= 0.0 else math.nan
 
 
-def _timed_out(wheel_age: float, torque_age: float, radar_age: float, params: SlipControllerParams) -> bool:
-    """A sensor silent for longer than its timeout (ages in whole steps: a tolerance of half a step)."""
-    prot, tol = params.protection, 0.5 * params.dt
+def _timed_out(wheel_age: float, torque_age: float, radar_age: float, params: SlipControllerParams, dt: float
+               ) -> bool:
+    """A sensor silent for longer than its timeout (ages in whole steps of ``dt``: a tolerance of half a step)."""
+    prot, tol = params.protection, 0.5 * dt
     return (wheel_age > prot.wheel_timeout + tol or torque_age > prot.torque_timeout + tol
             or radar_age > prot.radar_timeout + tol)
 
@@ -177,24 +183,24 @@ def _outputs(state: ControllerState, params: SlipControllerParams, *,
     if estimates is None:
         estimates = creepage(state.x, state.P, params.model) + dither_slope(state.slope, params.estimator)
     xi, xi_var, slope, slope_std = estimates
-    return build(ControllerOutputs, torque_request=state.torque, mu=float(state.x[MU]), creepage=xi, slope=slope,
-                 setpoint=state.setpoint, mode=state.mode, mu_std=_sqrt(float(state.P[MU, MU])),
-                 creepage_std=_sqrt(xi_var), slope_std=slope_std)
+    return build(ControllerOutputs, {"torque_request": state.torque, "mu": state.x.item(MU), "creepage": xi,
+                                     "slope": slope, "setpoint": state.setpoint, "mode": state.mode,
+                                     "mu_std": _sqrt(state.P.item(MU, MU)), "creepage_std": _sqrt(xi_var),
+                                     "slope_std": slope_std})
 
 
-def _dither(time: float, params: SlipControllerParams) -> float:
-    """Signed relative dither [-] of the square wave at ``time`` [s] (the step index is rounded, so the
-    wave has exactly ``dither_lag_steps`` steps per half period)."""
-    half = dither_lag_steps(params.peak.dither_period, params.dt)
-    return params.peak.dither if int(round(time / params.dt)) // half % 2 == 0 else -params.peak.dither
+def _dither(time: float, dt: float, half: int, params: SlipControllerParams) -> float:
+    """Signed relative dither [-] of the square wave at ``time`` [s], ``half`` steps of ``dt`` per half period
+    (``dither_lag_steps``; the step index is rounded, so the wave has exactly that many)."""
+    return params.peak.dither if int(round(time / dt)) // half % 2 == 0 else -params.peak.dither
 
 
 def _pi(setpoint: float, integrator: float, xi: float, speed: float, slope: float, demand: float,
-        params: SlipControllerParams, *, dither: float) -> tuple[float, float]:
+        params: SlipControllerParams, *, dither: float, dt: float) -> tuple[float, float]:
     """The designed loop (:func:`controller.creepage_loop.scheduled_pi`) at the dithered ``setpoint`` [-]; the
     integrator ramps while the creepage is below the dither's low level. Returns (torque, integrator) in N m."""
     return scheduled_pi(integrator, setpoint=setpoint * (1.0 + dither), creepage=xi, speed=speed, slope=slope,
-                        limit=demand, gains=params.pi, model=params.model, dt=params.dt,
+                        limit=demand, gains=params.pi, model=params.model, dt=dt,
                         ramp_below=setpoint * (1.0 - params.peak.dither))
 
 
@@ -251,9 +257,10 @@ class _Received(NamedTuple):
     radar_age: float
 
 
-def _received(state: ControllerState, inputs: ControllerInputs, params: SlipControllerParams) -> _Received:
-    """The held or new demand (within [0, max_torque]) and torque feedback [N m], and the sensors' ages [s]."""
-    dt = params.dt
+def _received(state: ControllerState, inputs: ControllerInputs, params: SlipControllerParams, dt: float
+              ) -> _Received:
+    """The held or new demand (within [0, max_torque]) and torque feedback [N m], and the sensors' ages [s]
+    after a step of ``dt``."""
     demand = max(0.0, min(float(inputs.demand) if inputs.demand is not None else state.demand, params.max_torque))
     feedback = float(inputs.motor_torque) if inputs.motor_torque is not None else state.torque_feedback
     return _Received(demand, feedback, 0.0 if inputs.wheel_speed is not None else state.wheel_age + dt,
@@ -271,14 +278,15 @@ def _estimate(state: ControllerState, inputs: ControllerInputs, got: _Received, 
     mode, torque, integ, slope_state = state.mode, state.torque, state.integrator, state.slope
     if state.x is None:
         x, p = initial_state(model, params.estimator, omega=inputs.wheel_speed, speed=inputs.ground_speed)
-        return x, p, dither_slope_init(dither_lag_steps(pk.dither_period, params.dt)), Mode.ADHESION, torque, integ
+        return x, p, dither_slope_init(dither_lag_steps(pk.dither_period, params.dt)), _ADHESION, torque, integ
     x, p = state.x, state.P
-    if mode == Mode.SENSOR_TIMEOUT and not timed_out:
+    if mode == _SENSOR_TIMEOUT and not timed_out:
         x, p = reseed(x, p, model, params.estimator, torque=got.feedback)        # clean restart (docstring)
         slope_state = dither_slope_init(dither_lag_steps(pk.dither_period, params.dt))
         torque, integ = min(torque, max(got.feedback, 0.0)), 0.0
-    x, p = estimator_step(x, p, build(EstimatorInputs, torque=got.feedback, omega=inputs.wheel_speed,
-                                      speed=inputs.ground_speed), mats, model, params.estimator)
+    measured = build(EstimatorInputs, {"torque": got.feedback, "omega": inputs.wheel_speed,
+                                       "speed": inputs.ground_speed})
+    x, p = estimator_step(x, p, measured, mats, model, params.estimator)
     return x, p, slope_state, mode, torque, integ
 
 
@@ -322,10 +330,10 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     """
     dt, model, prot, pk = params.dt, params.model, params.protection, params.peak
     mats = mats or filter_matrices(model, params.estimator)
-    got = _received(state, inputs, params)
+    got = _received(state, inputs, params, dt)
     demand = got.demand
     tors, inputs = _torsion(state, inputs, got.feedback, params)
-    timed_out = _timed_out(got.wheel_age, got.torque_age, got.radar_age, params)
+    timed_out = _timed_out(got.wheel_age, got.torque_age, got.radar_age, params, dt)
     if state.x is None and (inputs.wheel_speed is None or inputs.ground_speed is None):   # INIT: wait for both
         state = ControllerState(mode=state.mode, time=state.time + dt, slope=state.slope, setpoint=state.setpoint,
                                 kappa=state.kappa, integrator=state.integrator, torque=0.0,
@@ -339,12 +347,13 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     xi, xi_var = creepage(x, p, model)
     xi_std = _sqrt(xi_var)
     xi_low = xi - prot.confidence * xi_std                # mode decisions on a lower confidence bound
-    mu, speed = float(x[MU]), float(x[SPEED])
+    mu, speed = x.item(MU), x.item(SPEED)
     external = inputs.setpoint is not None
     # the slope sums run through torque saturation at the demand: the instrument (the dither) stays
     # exogenous and the (xi, mu) pairs stay on the creep curve, only the excitation is weaker
-    z = 0.0 if external else state.setpoint * _dither(state.time - dt, params)  # last step's dither
-    slope_state = dither_slope_step(slope_state, z, xi, mu, params.estimator, active=mode == Mode.PEAK_SEEKING)
+    half = dither_lag_steps(pk.dither_period, dt)
+    z = 0.0 if external else state.setpoint * _dither(state.time - dt, dt, half, params)  # last step's dither
+    slope_state = dither_slope_step(slope_state, z, xi, mu, params.estimator, active=mode == _PEAK_SEEKING)
     mu_ref = state.mu_ref + dt / pk.curve_change_tau * (mu - state.mu_ref)
     if abs(mu - mu_ref) > pk.curve_change * max(abs(mu_ref), pk.mu_scale_min):   # a new creep curve: the pairs
         slope_state, mu_ref = dither_slope_init(slope_state.history.shape[0]), mu   # of the old one mislead
@@ -357,35 +366,35 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
     macro = _macro_slip(xi, xi_low, sp, xi > state.creepage, s_hat, s_std, mu, params)
 
     estimates = (xi, xi_var, s_hat, s_std)
-    sweep_mu, sweep_xi = (state.sweep_mu, state.sweep_xi) if state.mode == Mode.ADHESION else (mu, xi)
+    sweep_mu, sweep_xi = (state.sweep_mu, state.sweep_xi) if state.mode == _ADHESION else (mu, xi)
     if timed_out:
-        mode = Mode.SENSOR_TIMEOUT
+        mode = _SENSOR_TIMEOUT
         torque = max(0.0, torque - prot.timeout_ramp * dt)
-    elif mode == Mode.SENSOR_TIMEOUT:
-        mode = Mode.ADHESION
-    elif macro and mode in (Mode.ADHESION, Mode.PEAK_SEEKING):
-        mode = Mode.MACRO_SLIP_RECOVERY
+    elif mode == _SENSOR_TIMEOUT:
+        mode = _ADHESION
+    elif macro and mode in (_ADHESION, _PEAK_SEEKING):
+        mode = _MACRO_SLIP_RECOVERY
         slope_state = dither_slope_init(slope_state.history.shape[0])  # a new curve
         estimates = (xi, xi_var) + dither_slope(slope_state, params.estimator)
         kappa = max(pk.setpoint_min / scale, min(kappa, sp / scale) * prot.recovery_backoff)
         sp = max(pk.setpoint_min, sp * prot.recovery_backoff)
-    if mode == Mode.MACRO_SLIP_RECOVERY:
+    if mode == _MACRO_SLIP_RECOVERY:
         torque = prot.recovery_torque * (max(mu, 0.0) * model.adhesion_torque_per_mu)
         if xi < prot.recovery_exit_ratio * sp:
-            mode, integ = Mode.PEAK_SEEKING, _engage(torque, sp, xi, speed, s_sched, params)
-    elif mode == Mode.ADHESION:
+            mode, integ = _PEAK_SEEKING, _engage(torque, sp, xi, speed, s_sched, params)
+    elif mode == _ADHESION:
         torque = min(demand, torque + prot.torque_rate * dt)
-        if state.mode == Mode.ADHESION and mu > state.sweep_mu:
+        if state.mode == _ADHESION and mu > state.sweep_mu:
             sweep_mu, sweep_xi = mu, xi
         if xi_low > pk.engage_ratio * sp:
-            if (mu < (1.0 - pk.sweep_fall) * sweep_mu and sweep_xi < sp and state.mode == Mode.ADHESION):
+            if (mu < (1.0 - pk.sweep_fall) * sweep_mu and sweep_xi < sp and state.mode == _ADHESION):
                 sp = max(pk.setpoint_min, sweep_xi)          # the sweep passed the curve's maximum
                 kappa = sp / scale
-            mode, integ = Mode.PEAK_SEEKING, _engage(torque, sp, xi, speed, s_sched, params)
-    if mode == Mode.PEAK_SEEKING:
+            mode, integ = _PEAK_SEEKING, _engage(torque, sp, xi, speed, s_sched, params)
+    if mode == _PEAK_SEEKING:
         held = sp if tors is None else sp * tors.factor     # the torsional watch's back-off
         torque, integ = _pi(held, integ, xi, speed, s_sched, demand, params,
-                            dither=0.0 if external else _dither(state.time, params))
+                            dither=0.0 if external else _dither(state.time, dt, half, params), dt=dt)
         if not external:
             sp = float(clip_scalar(sp + _peak_rate(mu, s_hat, s_std, sp, xi_std, params) * dt, pk.setpoint_min,
                                    pk.setpoint_max))
@@ -393,12 +402,14 @@ def step(state: ControllerState, inputs: ControllerInputs, params: SlipControlle
                 sp = float(min(xi_low, pk.setpoint_max))    # the climb takes the creepage the wheel has
             kappa = sp / scale
         if torque >= demand and xi < pk.engage_ratio * sp:
-            mode = Mode.ADHESION
+            mode = _ADHESION
     torque = float(clip_scalar(min(torque, last_torque + prot.torque_rate * dt), 0.0, demand))
-    state = build(ControllerState, mode=mode, time=state.time + dt, x=x, P=p, slope=slope_state, setpoint=sp,
-                  kappa=kappa, integrator=integ, torque=torque, torque_feedback=got.feedback, demand=demand,
-                  creepage=xi, mu_ref=mu_ref, wheel_age=got.wheel_age, torque_age=got.torque_age,
-                  radar_age=got.radar_age, torsion=tors, sweep_mu=sweep_mu, sweep_xi=sweep_xi)
+    state = build(ControllerState, {"mode": mode, "time": state.time + dt, "x": x, "P": p, "slope": slope_state,
+                                    "setpoint": sp, "kappa": kappa, "integrator": integ, "torque": torque,
+                                    "torque_feedback": got.feedback, "demand": demand, "creepage": xi,
+                                    "mu_ref": mu_ref, "wheel_age": got.wheel_age, "torque_age": got.torque_age,
+                                    "radar_age": got.radar_age, "torsion": tors, "sweep_mu": sweep_mu,
+                                    "sweep_xi": sweep_xi})
     return state, _outputs(state, params, estimates=estimates)
 
 

@@ -11,7 +11,9 @@ from filterpy.kalman import update as kf_update
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from controller.estimator import (SPEED, DitherSlopeState, EstimatorInputs, clip_scalar, dither_slope,
+import controller.estimator as estimator_module
+import controller.slip_controller as slip_module
+from controller.estimator import (SPEED, DitherSlopeState, EstimatorInputs, clip_scalar, creepage, dither_slope,
                                   dither_slope_init, dither_slope_step, filter_matrices, initial_state, omega_row,
                                   plain_predict, predict, small_inv, scalar_update, speed_row)
 from controller.estimator import step as estimator_step
@@ -106,20 +108,24 @@ def test_step_outputs_are_those_of_its_state(setpoint) -> None:
     """The step hands its own creepage and slope numbers to the outputs: they equal those recomputed from the
     new state (through every mode, with dropouts, a timeout and a macro-slip)."""
     ctrl = SlipController()
-    rng = np.random.default_rng(11)
     modes = set()
-    for k in range(3000):
-        v = 2.0 + 0.01 * k
-        xi = 0.08 if 1200 <= k < 1300 else 0.005 + 0.02 * (k % 600) / 600
-        gap = 400 <= k < 440
-        inputs = ControllerInputs(wheel_speed=None if gap or rng.random() < 0.03 else v * (1 + xi) / 0.5,
-                                  motor_torque=None if rng.random() < 0.03 else 30e3 + rng.normal(0, 300.0),
-                                  ground_speed=None if rng.random() < 0.05 else v + rng.normal(0, 0.02),
-                                  demand=40e3, setpoint=setpoint)
+    for inputs in _inputs_through_every_mode(np.random.default_rng(11), setpoint=setpoint):
         out = ctrl.step(inputs)
         modes.add(out.mode)
         assert out == _outputs(ctrl.state, ctrl.params)
     assert len(modes) >= 4
+
+
+def _inputs_through_every_mode(rng, *, setpoint=None, steps=3000):
+    """Frames of a wheel whose creepage ramps and spins (a macro-slip), with dropouts and a sensor timeout."""
+    for k in range(steps):
+        v = 2.0 + 0.01 * k
+        xi = 0.08 if 1200 <= k < 1300 else 0.005 + 0.02 * (k % 600) / 600
+        gap = 400 <= k < 440
+        yield ControllerInputs(wheel_speed=None if gap or rng.random() < 0.03 else v * (1 + xi) / 0.5,
+                               motor_torque=None if rng.random() < 0.03 else 30e3 + rng.normal(0, 300.0),
+                               ground_speed=None if rng.random() < 0.05 else v + rng.normal(0, 0.02),
+                               demand=40e3, setpoint=setpoint)
 
 
 def _values(cls, rng):
@@ -138,7 +144,7 @@ def test_build_gives_the_constructors_instance(cls) -> None:
     rng = np.random.default_rng(5)
     for _ in range(20):
         values = _values(cls, rng)
-        ref, fast = cls(**values), build(cls, **values)
+        ref, fast = cls(**values), build(cls, dict(values))
         assert type(fast) is cls and list(vars(fast)) == list(vars(ref)) == [f.name for f in dataclasses.fields(cls)]
         assert all(getattr(fast, k) is getattr(ref, k) for k in values)
         assert pickle.dumps(fast) == pickle.dumps(ref)
@@ -216,3 +222,49 @@ def test_the_dither_slope_estimator_is_its_reference_bit_for_bit(seed, lag, tau)
         assert (fast.head, fast.count) == (ref.head, ref.count) and _bits(fast.history) == _bits(ref.history)
         assert _bits([fast.num, fast.den, fast.err]) == _bits([ref.num, ref.den, ref.err])
         assert _bits(dither_slope(fast, est)) == _bits(_reference_dither_slope(ref, est))
+
+
+def test_the_step_builds_its_instances_with_every_field_in_order(monkeypatch) -> None:
+    """:func:`controller.frozen.build` trusts its callers to name every field in order: the step's states,
+    slope states, estimator inputs and outputs have the constructor's attributes (so they pickle alike)."""
+    built = {ControllerState: [], ControllerOutputs: [], DitherSlopeState: [], EstimatorInputs: []}
+
+    def recorded(cls, fields):
+        built[cls].append(list(fields))
+        return build(cls, fields)
+
+    for module in (estimator_module, slip_module):
+        monkeypatch.setattr(module, "build", recorded)
+    ctrl = SlipController()
+    modes = {ctrl.step(inputs).mode for inputs in _inputs_through_every_mode(np.random.default_rng(2))}
+    assert len(modes) >= 4
+    for cls, orders in built.items():
+        assert orders and all(order == [f.name for f in dataclasses.fields(cls)] for order in orders), cls
+
+
+def _reference_creepage(x, p, model):
+    """:func:`controller.estimator.creepage` as it was written before its fast path (numpy's scalars)."""
+    omega, v = float(x[0]), float(x[1])
+    r = model.wheel_radius
+    if abs(v) > model.v_reg:
+        xi = (omega * r - v) / abs(v)
+        g = (r / abs(v), -omega * r / (v * abs(v)))
+    else:
+        xi = (omega * r - v) / model.v_reg
+        g = (r / model.v_reg, -1.0 / model.v_reg)
+    var = g[0] * g[0] * p[0, 0] + 2.0 * g[0] * g[1] * p[0, 1] + g[1] * g[1] * p[1, 1]
+    return xi, float(var)
+
+
+@settings(max_examples=300, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.sampled_from([4, 5]), v=st.one_of(finite, edge),
+       scale=st.floats(-12.0, 4.0))
+def test_creepage_is_its_reference_bit_for_bit(seed, n, v, scale) -> None:
+    rng = np.random.default_rng(seed)
+    a = rng.normal(size=(n, n))
+    p = a @ a.T * 10.0 ** scale
+    x = rng.normal(size=n) * 30.0
+    x[1] = v
+    model = WheelsetModel()
+    with np.errstate(all="ignore"):
+        assert _bits(creepage(x, p, model)) == _bits(_reference_creepage(x, p, model))
