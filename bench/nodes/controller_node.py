@@ -46,11 +46,17 @@ from bench.clock import NS_PER_S, to_ns
 from bench.nodes.base import Node
 from bench.nodes.events import Level
 from controller.baselines import ControllerSpec, get_controller
+from controller.frozen import build
 from controller.slip_controller import ControllerInputs, ControllerOutputs, Mode
 from plant.errors import ParameterError, check_positive, check_range
 
 #: consumed messages, all supervised
 INPUTS = ("DriverDemand", "WheelSpeed", "MotorFeedback", "VehicleSpeed")
+
+#: the enum members the per-step path compares and sends (on Python 3.11 a member read from its class goes
+#: through a Python-level descriptor, ~1,000 instructions each)
+_HOLDING = (Mode.SENSOR_TIMEOUT, Mode.INIT)
+_SAFE_HOLD, _TRACTION, _SLIP_REDUCTION = CommandMode.SafeHold, CommandMode.Traction, CommandMode.SlipReduction
 
 
 @dataclass(frozen=True)
@@ -144,6 +150,7 @@ class ControllerNode(Node):
             raise ParameterError(f"controller_params: expected a step equal to the TractionCommand cycle "
                                  f"{self._dt:g} s, got {self.controller.params.dt!r}")
         self.demand = 0.0
+        self._max_torque = self.max_torque          # the controller's parameters are fixed for the run
         self.omega = self.speed = self.motor_torque = 0.0
         #: newest value of each measurement since the last controller step (ControllerInputs field names)
         self._pending: dict[str, float] = {}
@@ -223,11 +230,18 @@ class ControllerNode(Node):
             self.controller.observe_truth(float(signals["TrueCreepage"]))
 
     def _fresh(self, now_ns: int) -> bool:
-        return all(self.fresh(msg_name, now_ns) for msg_name in INPUTS)
+        for msg_name in INPUTS:
+            if not self.fresh(msg_name, now_ns):
+                return False
+        return True
 
     def _step(self) -> ControllerOutputs:
-        inputs = ControllerInputs(demand=max(0.0, self.demand) * self.max_torque, **self._pending)
-        self._pending = {}
+        pending, self._pending = self._pending, {}
+        inputs = build(ControllerInputs, {"wheel_speed": pending.get("wheel_speed"),
+                                          "motor_torque": pending.get("motor_torque"),
+                                          "ground_speed": pending.get("ground_speed"),
+                                          "demand": max(0.0, self.demand) * self._max_torque, "setpoint": None,
+                                          "motor_speed": pending.get("motor_speed")})
         self.outputs = self.controller.step(inputs)
         return self.outputs
 
@@ -238,12 +252,12 @@ class ControllerNode(Node):
             if self._fresh(now_ns):
                 self.torque = out.torque_request
                 self.state = int(out.mode)
-                limit = max(0.0, self.demand) * self.max_torque
-                mode = (CommandMode.SafeHold if out.mode in (Mode.SENSOR_TIMEOUT, Mode.INIT) else
-                        CommandMode.Traction if self.torque >= limit - 1.0 else CommandMode.SlipReduction)
+                limit = max(0.0, self.demand) * self._max_torque
+                mode = (_SAFE_HOLD if out.mode in _HOLDING else
+                        _TRACTION if self.torque >= limit - 1.0 else _SLIP_REDUCTION)
             else:
                 self.torque = 0.0
-                mode = CommandMode.SafeHold
+                mode = _SAFE_HOLD
                 started = any(self.last_received_ns(m) is not None for m in INPUTS)
                 self.state = int(ControllerState.SensorTimeout if started else ControllerState.Init)
             if self.state != before:
@@ -254,6 +268,7 @@ class ControllerNode(Node):
         if out is None:
             return {"MuEstimate": 0.0, "CreepageEstimate": 0.0, "SlopeEstimate": 0.0, "CreepageSetpoint": 0.0,
                     "ControllerState": self.state}
-        return {**self.saturated(msg_name, {"MuEstimate": out.mu, "CreepageEstimate": out.creepage,
-                                            "SlopeEstimate": out.slope, "CreepageSetpoint": out.setpoint}),
-                "ControllerState": self.state}
+        signals = self.saturated(msg_name, {"MuEstimate": out.mu, "CreepageEstimate": out.creepage,
+                                            "SlopeEstimate": out.slope, "CreepageSetpoint": out.setpoint})
+        signals["ControllerState"] = self.state        # saturated() gives a new dict
+        return signals

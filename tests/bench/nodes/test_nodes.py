@@ -11,6 +11,7 @@ from bench.clock import to_ns
 from bench.nodes.controller_node import ControllerConfig, ControllerNode
 from bench.nodes.driver import DriverNode
 from bench.run.scenario import DemandEvent, RailEvent, Scenario
+from controller.slip_controller import ControllerInputs
 
 
 @pytest.fixture(scope="module")
@@ -141,3 +142,23 @@ def test_a_ground_speed_jump_no_vehicle_can_make_is_discarded(codec: Codec) -> N
     trusting = ControllerNode(ControllerConfig(plausibility_factor=None), codec=codec)
     assert trusting.handle(_frame(codec, "VehicleSpeed", 20.0, 0, 0.020))
     assert trusting.handle(_frame(codec, "VehicleSpeed", 40.0, 1, 0.040))
+
+
+@pytest.mark.parametrize("pending", [{}, {"wheel_speed": 10.2, "ground_speed": 5.0},
+                                     {"wheel_speed": 10.2, "motor_torque": 3e3, "ground_speed": 5.0,
+                                      "motor_speed": 10.3}])
+def test_the_step_hands_the_controller_the_inputs_the_constructor_gives(codec: Codec, pending) -> None:
+    """The node builds the step's ControllerInputs without their __init__ (controller.frozen.build): the same
+    instance, attributes in the same order, as ControllerInputs(demand=..., **pending)."""
+    node = ControllerNode(codec=codec)
+    seen, step = [], node.controller.step
+
+    def recorded(inputs):
+        seen.append(inputs)
+        return step(inputs)
+
+    node.controller.step = recorded
+    node.demand, node._pending = 0.4, dict(pending)
+    node._step()
+    expected = ControllerInputs(demand=0.4 * node.max_torque, **pending)
+    assert seen == [expected] and list(vars(seen[0])) == list(vars(expected)) and node._pending == {}
