@@ -15,6 +15,7 @@ torque (the oracle's torque at the true peak; 0 for the others); the integrator 
 """
 from __future__ import annotations
 
+from .estimator import clip_scalar
 from .params import PIGains, WheelsetModel
 
 
@@ -42,8 +43,8 @@ def scheduled_pi(integrator: float, *, setpoint: float, creepage: float, speed: 
         integ = min(integrator, limit - feedforward - prop) if error > 0 else integ
     elif raw < 0.0:
         integ = max(integrator, -feedforward - prop) if error < 0 else integ
-    integ = min(max(integ, -feedforward), limit - feedforward)   # a bounded integrator whatever the gain did
-    return min(max(feedforward + prop + integ, 0.0), limit), integ
+    integ = clip_scalar(integ, -feedforward, limit - feedforward)   # a bounded integrator whatever the gain did
+    return clip_scalar(feedforward + prop + integ, 0.0, limit), integ
 
 
 __all__ = ["scheduled_pi"]

@@ -268,3 +268,9 @@ def test_creepage_is_its_reference_bit_for_bit(seed, n, v, scale) -> None:
     model = WheelsetModel()
     with np.errstate(all="ignore"):
         assert _bits(creepage(x, p, model)) == _bits(_reference_creepage(x, p, model))
+
+
+@given(x=st.one_of(finite, edge), low=st.one_of(finite, edge), high=st.one_of(finite, edge))
+def test_clip_scalar_is_min_of_max_bit_for_bit(x, low, high) -> None:
+    """The creepage loop bounds with clip_scalar where it took min(max(x, low), high): the same object."""
+    assert clip_scalar(x, low, high) is min(max(x, low), high)
