@@ -64,11 +64,11 @@ from typing import NamedTuple
 import numpy as np
 
 from .creepage_loop import scheduled_pi
-from .frozen import build
 from .estimator import (MU, SPEED, DitherSlopeState, EstimatorInputs, FilterMatrices, clip_scalar, creepage,
                         dither_lag_steps, dither_ring_range, dither_slope, dither_slope_init, dither_slope_step,
                         filter_matrices, initial_state, reseed)
 from .estimator import step as estimator_step
+from .frozen import build
 from .params import SlipControllerParams
 from .torsional_damping import DampingState, centre_speed, damping_step
 
