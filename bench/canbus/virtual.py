@@ -5,8 +5,12 @@ queue of every other bus on it (a :class:`queue.Queue`: a lock and two condition
 threads the lockstep bench does not have).
 
 - :class:`LockstepVirtualBus` is a ``VirtualBus`` whose receive queue is a :class:`queue.SimpleQueue` (the C
-  queue of the standard library, unbounded, also thread-safe): python-can's own ``send`` and ``recv`` run
-  unchanged, each put and get is a C call.
+  queue of the standard library, unbounded, also thread-safe): each put and get is a C call. Its ``send`` is
+  python-can's but for the copy per receiver: ``copy.deepcopy(msg)`` of a :class:`can.Message` is its class's
+  ``__deepcopy__`` with a fresh memo, called here without the generic dispatch (the same copy). Its ``recv``
+  with ``timeout=0`` (the lockstep runner's poll) is python-can's ``BusABC.recv`` for that timeout without its
+  clock arithmetic: one look at the queue, python-can's own filter check, the same log record; other timeouts
+  go to python-can's ``recv`` unchanged.
 - :class:`TransmitOnlyVirtualBus` is a ``VirtualBus`` on the same channel whose own receive queue is taken off
   the channel, for a node that consumes and observes nothing (the driver/scenario node): its :meth:`send`
   reaches every other bus exactly as before, nobody's frames are copied to it, and :meth:`recv` finds nothing.
@@ -14,10 +18,13 @@ threads the lockstep bench does not have).
 from __future__ import annotations
 
 import queue
+import time
+from copy import deepcopy
+from functools import partial
 from typing import Any
 
 import can
-from can.bus import BusABC
+from can.bus import LOG, BusABC
 from can.interfaces.virtual import VirtualBus, channels, channels_lock
 
 
@@ -36,9 +43,48 @@ class LockstepVirtualBus(VirtualBus):
             self.channel[self.channel.index(self.queue)] = fast
             self.queue = fast  # type: ignore[assignment]
 
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        # VirtualBus.send, the copy made by the message's __deepcopy__ directly (what copy.deepcopy calls)
+        self._check_if_open()
+        timestamp = msg.timestamp if self.preserve_timestamps else time.time()
+        own, channel_id, own_too = self.queue, self.channel_id, self.receive_own_messages
+        # copy.deepcopy(msg) finds no copier for a message class in its table of built-in types and calls its
+        # __deepcopy__ with a fresh memo
+        copier = msg.__deepcopy__ if isinstance(msg, can.Message) else partial(deepcopy, msg)
+        all_sent = True
+        for bus_queue in self.channel:
+            if bus_queue is own and not own_too:
+                continue
+            msg_copy = copier({})
+            msg_copy.timestamp = timestamp
+            msg_copy.channel = channel_id
+            msg_copy.is_rx = bus_queue is not own
+            try:
+                bus_queue.put(msg_copy, block=True, timeout=timeout)
+            except queue.Full:
+                all_sent = False
+        if not all_sent:
+            raise can.CanOperationError("Could not send message to one or more recipients")
 
-class TransmitOnlyVirtualBus(VirtualBus):
-    """A :class:`~can.interfaces.virtual.VirtualBus` that transmits on ``channel`` and receives nothing.
+    def recv(self, timeout: float | None = None) -> can.Message | None:
+        if timeout != 0:
+            return super().recv(timeout)
+        # BusABC.recv(timeout=0): one message off the queue, returned if it passes the filters, else None (its
+        # time left is then 0 - elapsed <= 0); a can.Message is always true (__bool__)
+        self._check_if_open()
+        try:
+            msg = self.queue.get(block=False)
+        except queue.Empty:
+            return None
+        if self._matches_filters(msg):
+            if LOG.isEnabledFor(self.RECV_LOGGING_LEVEL):
+                LOG.log(self.RECV_LOGGING_LEVEL, "Received: %s", msg)
+            return msg
+        return None
+
+
+class TransmitOnlyVirtualBus(LockstepVirtualBus):
+    """A :class:`LockstepVirtualBus` that transmits on ``channel`` and receives nothing.
 
     Parameters are those of ``VirtualBus`` (``receive_own_messages`` is refused: there is no receive queue).
     """
