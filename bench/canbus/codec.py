@@ -18,7 +18,8 @@ import math
 from copy import deepcopy
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from types import MappingProxyType
+from typing import Callable, Mapping, NamedTuple
 
 import can
 from cantools.database.can import Database, Message, Signal
@@ -26,7 +27,7 @@ from cantools.database.can import Database, Message, Signal
 from bench.canbus.dbc import E2ESignals, e2e_data_id, e2e_signals, load_dbc
 from bench.canbus.dbcmap import load_dbc_map
 from bench.canbus.e2e import COUNTER_MODULO, profile2_crc
-from bench.canbus.layout import Layout
+from bench.canbus.layout import LINEAR, ROUND, Layout
 from can_dbc import DEFAULT_DBC
 from plant.errors import BenchError, ParameterError
 
@@ -70,6 +71,39 @@ class DecodedFrame:
     crc: int
     crc_ok: bool
     timestamp: float
+
+
+class Payload:
+    """One received payload of a message, decoded once: the decode memo's entry, shared by every receiver of the
+    same bytes (a receiver reads it, never changes it). Has what :class:`bench.canbus.e2e.ReceiveChecker` checks
+    (``name``, ``counter``, ``crc_ok``).
+
+    Attributes
+    ----------
+    name : str
+        Message name from the DBC.
+    values : dict
+        Every signal as cantools decodes it (``decode_choices=False``), the E2E CRC and counter included, in the
+        DBC's signal order (not to be mutated: :meth:`Codec.raw_signals` hands out copies).
+    signals : Mapping
+        The application signals of :attr:`values` (read-only).
+    counter, crc : int
+        Alive counter and the CRC byte as received.
+    crc_ok : bool
+        Whether ``crc`` matches the E2E profile 2 CRC of the bytes.
+    """
+
+    __slots__ = ("name", "values", "signals", "counter", "crc", "crc_ok")
+
+    def __init__(self, name: str, values: dict[str, SignalValue], e2e: E2ESignals, crc_ok: bool) -> None:
+        self.name = name
+        self.values = values
+        names = e2e.names
+        self.signals: Mapping[str, SignalValue] = MappingProxyType({k: v for k, v in values.items()
+                                                                    if k not in names})
+        self.counter = int(values[e2e.counter])
+        self.crc = int(values[e2e.crc])
+        self.crc_ok = crc_ok
 
 
 class BusFrame(can.Message):
@@ -151,6 +185,24 @@ class _SignalRange:
         return f"[{s.minimum}, {s.maximum}]{unit}"
 
 
+class _Slot(NamedTuple):
+    """One application signal on its way into a payload: its strict-encode check and its bit field of the
+    message's layout, flat (one unpacking per signal and frame)."""
+
+    name: str
+    low: float  #: the check's bounds (:class:`_SignalRange`)
+    high: float
+    check: _SignalRange
+    shift: int  #: the field (:class:`bench.canbus.layout.Layout`)
+    mask: int
+    raw_low: int
+    raw_high: int
+    kind: int  #: the field's ``to_raw_kind``
+    scale: int | float | None
+    offset: int | float
+    to_raw: Callable[[float], int | float]
+
+
 @dataclass(frozen=True, slots=True)
 class _Spec:
     message: Message
@@ -158,13 +210,26 @@ class _Spec:
     e2e: E2ESignals  #: the names of the CRC and counter signals (filled in by the codec)
     ranges: tuple[_SignalRange, ...]
     layout: Layout | None  #: the fast pack/unpack, None: through cantools
+    #: the application signals' slots (:meth:`packed`), None when the layout has no CRC field in byte 0 that
+    #: packs 0 as 0 (then :meth:`checked` and the layout or cantools)
+    slots: tuple[_Slot, ...] | None
+    #: per alive counter 0..15: the layout's packed integer of CRC = 0 and that counter (None: does not fit)
+    e2e_bits: tuple[int | None, ...]
 
     @classmethod
     def of(cls, message: Message) -> _Spec:
         e2e = e2e_signals(message)
-        return cls(message, e2e_data_id(message), e2e,
-                   tuple(_SignalRange.of(s) for s in message.signals if s.name not in e2e.names),
-                   Layout.of(message))
+        ranges = tuple(_SignalRange.of(s) for s in message.signals if s.name not in e2e.names)
+        layout = Layout.of(message)
+        e2e_bits = _e2e_bits(layout, e2e)
+        slots = None
+        if layout is not None and all(b is None or b & 0xFF == 0 for b in e2e_bits) and \
+                any(f.name == e2e.crc and (f.shift, f.mask) == (0, 0xFF) for f in layout.fields):
+            fields = {f.name: f for f in layout.fields}
+            slots = tuple(_Slot(r.signal.name, r.low, r.high, r, f.shift, f.mask, f.low, f.high, f.to_raw_kind,
+                                f.scale, f.offset, f.to_raw)
+                          for r in ranges for f in (fields[r.signal.name],))
+        return cls(message, e2e_data_id(message), e2e, ranges, layout, slots, e2e_bits)
 
     @property
     def length(self) -> int:
@@ -174,34 +239,90 @@ class _Spec:
         """The signals with enum labels as numbers, CRC = 0 and ``counter``: cantools' strict checks (every
         signal given, no unknown one, each within its range or a value of its table), done once here so that
         cantools can encode with ``strict=False``. Raises ParameterError naming the signal, value and range."""
-        name = self.message.name
         data: dict[str, SignalValue] = {self.e2e.crc: 0, self.e2e.counter: counter}
         for r in self.ranges:
             sig = r.signal.name
             try:
                 value = signals[sig]
             except KeyError:
-                raise ParameterError(f"{name}: cannot encode: signal {sig} missing "
-                                     f"(expected {', '.join(x.signal.name for x in self.ranges)})") from None
-            if isinstance(value, str):
-                number = r.labels.get(value)
-                if number is None:
-                    raise ParameterError(f"{name}: cannot encode: signal {sig} = {value!r} is not a label of its "
-                                         f"value table ({', '.join(r.labels) or 'none'})")
-                data[sig] = number
-                continue
-            try:
-                inside = r.low <= value <= r.high
-            except TypeError:
-                raise ParameterError(f"{name}: cannot encode: signal {sig} = {value!r} is not a number") from None
-            if not inside and not (r.raw_choices and _raw_in(r, value)):
-                raise ParameterError(f"{name}: cannot encode: signal {sig} = {value!r} outside {r.describe()}")
-            data[sig] = value
+                raise self._missing(sig) from None
+            data[sig] = self._number(r, value)
         if len(signals) != len(self.ranges):
-            known = {r.signal.name for r in self.ranges}
-            unknown = sorted(str(k) for k in signals if k not in known)
-            raise ParameterError(f"{name}: cannot encode: unknown signals {', '.join(unknown)}")
+            raise self._unknown(signals)
         return data
+
+    def packed(self, signals: Mapping[str, SignalValue | str], counter: int) -> int | None:
+        """:meth:`checked` (the same checks in the same order, the same errors) and the layout's pack of its
+        values in one pass over :attr:`slots`: the payload as a little-endian integer with CRC = 0, or None when
+        the layout leaves the values to cantools (a raw value that does not fit, a number not int or float).
+        Only for a spec with slots."""
+        packed = self.e2e_bits[counter]
+        fits = packed is not None
+        for sig, low, high, check, shift, mask, raw_low, raw_high, kind, scale, offset, to_raw in self.slots:
+            try:
+                value = signals[sig]
+            except KeyError:
+                raise self._missing(sig) from None
+            number = type(value)
+            if not ((number is float or number is int) and low <= value <= high):  # else: passes, as in checked
+                value = self._number(check, value)
+                fits = fits and isinstance(value, (int, float))
+            if fits:
+                # the field's to_raw: cantools' numeric_scaled_to_raw written inline (layout.ROUND, LINEAR)
+                raw = round((value - offset) / scale) if kind == LINEAR else round(value) if kind == ROUND \
+                    else to_raw(value)
+                if raw_low <= raw <= raw_high:
+                    packed |= (raw & mask) << shift
+                else:
+                    fits = False
+        if len(signals) != len(self.slots):
+            raise self._unknown(signals)
+        return packed if fits else None
+
+    def _number(self, r: _SignalRange, value: SignalValue | str) -> SignalValue:
+        """``value`` of the signal checked by ``r`` as cantools' strict encode takes it: an enum label as its
+        number, a number within the range or a raw value of the value table; ParameterError otherwise."""
+        name, sig = self.message.name, r.signal.name
+        if isinstance(value, str):
+            number = r.labels.get(value)
+            if number is None:
+                raise ParameterError(f"{name}: cannot encode: signal {sig} = {value!r} is not a label of its "
+                                     f"value table ({', '.join(r.labels) or 'none'})")
+            return number
+        try:
+            inside = r.low <= value <= r.high
+        except TypeError:
+            raise ParameterError(f"{name}: cannot encode: signal {sig} = {value!r} is not a number") from None
+        if not inside and not (r.raw_choices and _raw_in(r, value)):
+            raise ParameterError(f"{name}: cannot encode: signal {sig} = {value!r} outside {r.describe()}")
+        return value
+
+    def _missing(self, sig: str) -> ParameterError:
+        return ParameterError(f"{self.message.name}: cannot encode: signal {sig} missing "
+                              f"(expected {', '.join(x.signal.name for x in self.ranges)})")
+
+    def _unknown(self, signals: Mapping[str, SignalValue | str]) -> ParameterError:
+        known = {r.signal.name for r in self.ranges}
+        unknown = sorted(str(k) for k in signals if k not in known)
+        return ParameterError(f"{self.message.name}: cannot encode: unknown signals {', '.join(unknown)}")
+
+
+def _e2e_bits(layout: Layout | None, e2e: E2ESignals) -> tuple[int | None, ...]:
+    """Per counter 0..15: the layout's pack of CRC = 0 and the counter alone, as a little-endian integer
+    (None where it does not fit; all None without a layout)."""
+    if layout is None:
+        return (None,) * COUNTER_MODULO
+    header = Layout(layout.length, tuple(f for f in layout.fields if f.name in e2e.names))
+    packs = (header.pack({e2e.crc: 0, e2e.counter: c}) for c in range(COUNTER_MODULO))
+    return tuple(None if b is None else int.from_bytes(b, "little") for b in packs)
+
+
+def _check_kind(msg: can.Message) -> None:
+    """FrameError unless ``msg`` is a data frame with a standard ID (the only frames carrying signals here)."""
+    if msg.is_extended_id:
+        raise FrameError(f"frame 0x{msg.arbitration_id:X}: extended IDs are not used on this bus")
+    if msg.is_remote_frame or msg.is_error_frame:
+        raise FrameError(f"frame 0x{msg.arbitration_id:X}: remote and error frames carry no signals")
 
 
 def _raw_in(r: _SignalRange, value: SignalValue) -> bool:
@@ -236,7 +357,7 @@ class Codec:
         # (data_id, bytes 1..n-1) -> CRC: the same bytes are encoded by one node and checked by every receiver,
         # so a codec shared by the nodes of a process computes each CRC once (cantools' CRC is bitwise Python)
         self._crc_memo: dict[tuple[int, bytes], int] = {}
-        self._decode_memo: dict[tuple[int, bytes], tuple[dict[str, SignalValue], bool]] = {}
+        self._decode_memo: dict[tuple[int, bytes], Payload] = {}
         self._by_name = {m.name: _Spec.of(m) for m in database.messages}
         self._by_id = {s.message.frame_id: s for s in self._by_name.values() if not s.message.is_extended_frame}
 
@@ -290,14 +411,27 @@ class Codec:
         ParameterError
             Unknown message, missing or out-of-range signal, the E2E CRC/counter given in ``signals``, bad counter.
         """
-        spec = self._spec(name)
+        return self._encode(self._spec(name), signals, counter)
+
+    def _encode(self, spec: _Spec, signals: Mapping[str, SignalValue | str], counter: int) -> bytes:
+        """:meth:`encode` of the message of ``spec``: in one pass (:meth:`_Spec.packed`) when it has slots,
+        else (and for the values the layout leaves to cantools) :meth:`_Spec.checked`, then the layout's pack or
+        cantools; the CRC into byte 0 in both cases."""
+        e2e = spec.e2e
         if not isinstance(counter, int) or not 0 <= counter < COUNTER_MODULO:
-            raise ParameterError(f"{name}: counter expected an integer in [0, 15], got {counter!r}")
-        given = [s for s in (spec.e2e.crc, spec.e2e.counter) if s in signals]
-        if given:
-            raise ParameterError(f"{name}: {', '.join(given)} are set by the codec, do not pass them in signals")
+            raise ParameterError(f"{spec.message.name}: counter expected an integer in [0, 15], got {counter!r}")
+        if e2e.crc in signals or e2e.counter in signals:
+            given = [s for s in (e2e.crc, e2e.counter) if s in signals]
+            raise ParameterError(f"{spec.message.name}: {', '.join(given)} are set by the codec, do not pass them "
+                                 f"in signals")
+        if spec.slots is not None:
+            packed = spec.packed(signals, counter)
+            if packed is not None:
+                length = spec.message.length
+                return (packed | self._crc(packed.to_bytes(length, "little"), spec.data_id)).to_bytes(length,
+                                                                                                      "little")
         data = spec.checked(signals, counter)
-        payload = None if spec.layout is None else spec.layout.pack(data)
+        payload = None if spec.layout is None or spec.slots is not None else spec.layout.pack(data)
         if payload is None:
             payload = self._cantools_encode(spec, data)
         out = bytearray(payload)
@@ -316,16 +450,24 @@ class Codec:
                 timestamp: float = 0.0, channel: str | int | None = None) -> can.Message:
         """Encode message ``name`` (see :meth:`encode`) as a classic-CAN :class:`can.Message` (a
         :class:`BusFrame`) stamped ``timestamp`` [s]."""
-        data = self.encode(name, signals, counter=counter)
-        return BusFrame.standard(self._by_name[name].message.frame_id, data, timestamp=timestamp, channel=channel)
+        spec = self._spec(name)
+        return BusFrame.standard(spec.message.frame_id, self._encode(spec, signals, counter), timestamp=timestamp,
+                                 channel=channel)
 
     def decode(self, msg: can.Message) -> DecodedFrame:
         """Decode a received :class:`can.Message` (see :meth:`decode_data`)."""
-        if msg.is_extended_id:
-            raise FrameError(f"frame 0x{msg.arbitration_id:X}: extended IDs are not used on this bus")
-        if msg.is_remote_frame or msg.is_error_frame:
-            raise FrameError(f"frame 0x{msg.arbitration_id:X}: remote and error frames carry no signals")
+        _check_kind(msg)
         return self.decode_data(msg.arbitration_id, msg.data, timestamp=msg.timestamp)
+
+    def payload(self, msg: can.Message) -> Payload:
+        """The decoded payload of a received :class:`can.Message`: :meth:`decode`'s content without the
+        frame's ID and timestamp, memoised per ID and bytes and shared by every receiver of them (to be read,
+        not changed), for a receiver that checks and uses the signals (:meth:`bench.nodes.base.Node.handle`).
+
+        Raises :class:`FrameError` like :meth:`decode`.
+        """
+        _check_kind(msg)
+        return self._payload(msg.arbitration_id, bytes(msg.data))
 
     def decode_data(self, frame_id: int, data: bytes | bytearray, *, timestamp: float = 0.0) -> DecodedFrame:
         """Decode the bytes of frame ``frame_id``; a bad CRC is flagged (``crc_ok=False``), not raised.
@@ -337,14 +479,9 @@ class Codec:
         FrameError
             The frame's length differs from the DBC's DLC, or its bytes do not decode.
         """
-        spec = self._received_spec(frame_id, data)
-        message = spec.message
-        values, crc_ok = self._decoded(spec, bytes(data))
-        e2e = spec.e2e
-        return DecodedFrame(name=message.name, frame_id=frame_id,
-                            signals={k: v for k, v in values.items() if k not in e2e.names},
-                            counter=int(values[e2e.counter]), crc=int(values[e2e.crc]), crc_ok=crc_ok,
-                            timestamp=float(timestamp))
+        p = self._payload(frame_id, bytes(data))
+        return DecodedFrame(name=p.name, frame_id=frame_id, signals=dict(p.signals), counter=p.counter, crc=p.crc,
+                            crc_ok=p.crc_ok, timestamp=float(timestamp))
 
     def raw_signals(self, frame_id: int, data: bytes | bytearray) -> dict[str, SignalValue]:
         """Every signal of frame ``frame_id`` as cantools decodes it (``decode_choices=False``, scaling on),
@@ -352,7 +489,7 @@ class Codec:
 
         Raises :class:`UnknownFrameError` / :class:`FrameError` like :meth:`decode_data`.
         """
-        return dict(self._decoded(self._received_spec(frame_id, data), bytes(data))[0])
+        return dict(self._payload(frame_id, bytes(data)).values)
 
     def unchecked_signals(self, frame_id: int, data: bytes | bytearray) -> dict[str, SignalValue]:
         """The signals of :meth:`raw_signals` (a fresh dict, the same values), decoded without checking the
@@ -373,17 +510,19 @@ class Codec:
                              f"got {len(data)}")
         return spec
 
-    def _decoded(self, spec: _Spec, data: bytes) -> tuple[dict[str, SignalValue], bool]:
-        """(cantools' decode of ``data``, whether its CRC matches), memoised: not to be mutated."""
-        message = spec.message
-        key = (message.frame_id, data)
-        memo = self._decode_memo.get(key)
-        if memo is None:
+    def _payload(self, frame_id: int, data: bytes) -> Payload:
+        """The :class:`Payload` of ``data`` received as ``frame_id``, memoised (an entry exists only for a known
+        ID and the DBC's length: the checks of :meth:`_received_spec` are made before one is added)."""
+        key = (frame_id, data)
+        payload = self._decode_memo.get(key)
+        if payload is None:
+            spec = self._received_spec(frame_id, data)
             values = self._unpacked(spec, data)
             if len(self._decode_memo) >= self.DECODE_MEMO_SIZE:
                 self._decode_memo.clear()
-            memo = self._decode_memo[key] = (values, values[spec.e2e.crc] == self._crc(data, spec.data_id))
-        return memo
+            payload = self._decode_memo[key] = Payload(
+                spec.message.name, values, spec.e2e, values[spec.e2e.crc] == self._crc(data, spec.data_id))
+        return payload
 
     @staticmethod
     def _unpacked(spec: _Spec, data: bytes) -> dict[str, SignalValue]:

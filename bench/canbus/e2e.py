@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import collections
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 from plant.errors import ParameterError
@@ -116,15 +116,16 @@ _ACCEPTED = frozenset(s.value for s in (E2EStatus.INITIAL, E2EStatus.OK, E2EStat
 
 @dataclass(frozen=True, slots=True)
 class CheckResult:
-    """Verdict on one frame: ``status`` and ``lost``, the number of frames missing before it (0 unless a jump)."""
+    """Verdict on one frame: ``status`` and ``lost``, the number of frames missing before it (0 unless a jump);
+    ``accepted``: whether the receiver should use the frame's data (``status.accepted``, kept at construction:
+    every received frame asks)."""
 
     status: E2EStatus
     lost: int = 0
+    accepted: bool = field(init=False, repr=False, compare=False)
 
-    @property
-    def accepted(self) -> bool:
-        """Whether the receiver should use the frame's data."""
-        return self.status.accepted
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "accepted", self.status.accepted)
 
 
 #: the verdicts without a count of lost frames (frozen: one object each, shared by every check)
@@ -174,16 +175,19 @@ class ReceiveChecker:
 
     def check(self, frame: CheckedFrame) -> CheckResult:
         """Verdict on ``frame``; updates the last counter of its message unless the CRC is wrong."""
+        name = frame.name
         if not frame.crc_ok:
             result = _CRC_ERROR
         else:
-            result = classify_counter(self._last.get(frame.name), frame.counter, max_delta=self._max_delta)
-            self._last[frame.name] = frame.counter
-        tally = self._tally.get(frame.name)
+            counter = frame.counter
+            result = classify_counter(self._last.get(name), counter, max_delta=self._max_delta)
+            self._last[name] = counter
+        tally = self._tally.get(name)
         if tally is None:  # (not setdefault: it would build a Counter for every frame)
-            tally = self._tally[frame.name] = collections.Counter()
+            tally = self._tally[name] = collections.Counter()
         tally[result.status] += 1
-        self._lost[frame.name] += result.lost
+        if result.lost:  # (a Counter reads 0 for a name never counted)
+            self._lost[name] += result.lost
         return result
 
     def count(self, name: str, status: E2EStatus | None = None) -> int:

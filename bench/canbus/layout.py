@@ -6,8 +6,10 @@ raw value at its start bit of the payload read as one little-endian integer. :cl
 cantools' own conversions (:meth:`numeric_scaled_to_raw`, :meth:`raw_to_scaled`) for the scaling, so the values
 are cantools' to the last bit; decoding evaluates cantools' ``raw_to_scaled`` expressions inline for its
 identity (``raw``) and linear (``raw * scale + offset``) conversions, the choice-less conversion a signal with a
-value table decodes through when choices are off. :meth:`Layout.of` returns None for a message it cannot reproduce exactly
-(big-endian or float signals, multiplexing): the codec then encodes and decodes through cantools.
+value table decodes through when choices are off. Each field also says how its ``numeric_scaled_to_raw``
+computes (:data:`ROUND`, :data:`LINEAR`, :data:`CALL`), for the codec's one-pass encode to write it inline.
+:meth:`Layout.of` returns None for a message it cannot reproduce exactly (big-endian or float signals,
+multiplexing): the codec then encodes and decodes through cantools.
 """
 from __future__ import annotations
 
@@ -32,6 +34,8 @@ class _Field:
     identity: bool    #: raw_to_scaled returns the raw value itself
     scale: int | float | None   #: raw_to_scaled is raw * scale + offset (None: neither, call to_scaled)
     offset: int | float
+    #: how to_raw computes: ROUND (``round(value)``), LINEAR (``round((value - offset) / scale)``) or CALL
+    to_raw_kind: int
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,7 +57,8 @@ class Layout:
             mask = (1 << s.length) - 1
             low, high = (-(1 << (s.length - 1)), (1 << (s.length - 1)) - 1) if s.is_signed else (0, mask)
             fields.append(_Field(s.name, s.start, mask, s.is_signed, low, high, s.conversion.numeric_scaled_to_raw,
-                                 s.conversion.raw_to_scaled, *_inline_scaling(s.conversion)))
+                                 s.conversion.raw_to_scaled, *_inline_scaling(s.conversion),
+                                 _to_raw_kind(s.conversion)))
         return cls(message.length, tuple(fields))
 
     def pack(self, values: Mapping[str, int | float]) -> bytes | None:
@@ -88,13 +93,34 @@ class Layout:
         return out
 
 
+#: :attr:`_Field.to_raw_kind`: cantools' ``numeric_scaled_to_raw`` of a non-float conversion is ``round(value)``
+#: (identity conversion) or ``round((value - offset) / scale)`` (linear conversion), the same operations on the
+#: same numbers when written inline; else (``LinearIntegerConversion``'s divmod) it is to be called
+ROUND, LINEAR, CALL = range(3)
+
+
+def _delegate(conversion: BaseConversion) -> BaseConversion:
+    """The choice-less conversion a value-table conversion delegates to (cantools builds it with its factory
+    from the same scale, offset and is_float, as here); any other conversion itself."""
+    if type(conversion) is NamedSignalConversion:
+        return BaseConversion.factory(scale=conversion.scale, offset=conversion.offset, choices=None,
+                                      is_float=conversion.is_float)
+    return conversion
+
+
+def _to_raw_kind(conversion: BaseConversion) -> int:
+    """:attr:`_Field.to_raw_kind` of a non-float ``conversion`` (a layout holds no float signal)."""
+    conversion = _delegate(conversion)
+    if type(conversion) is IdentityConversion:
+        return ROUND
+    return LINEAR if type(conversion) is LinearConversion else CALL
+
+
 def _inline_scaling(conversion: BaseConversion) -> tuple[bool, int | float | None, int | float]:
     """(identity, scale, offset) of ``conversion.raw_to_scaled(raw, False)`` when it is cantools' identity or
     linear conversion, or a value-table conversion delegating to one (cantools builds that delegate with its
     factory from the same scale, offset and is_float, as here); else (False, None, 0): call it."""
-    if type(conversion) is NamedSignalConversion:
-        conversion = BaseConversion.factory(scale=conversion.scale, offset=conversion.offset, choices=None,
-                                            is_float=conversion.is_float)
+    conversion = _delegate(conversion)
     if type(conversion) is IdentityConversion:
         return True, None, 0
     if type(conversion) in (LinearConversion, LinearIntegerConversion):

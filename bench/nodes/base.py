@@ -104,6 +104,8 @@ class Node:
         for msg_name in consumes:
             self._consumed[db.get_message_by_name(msg_name).frame_id] = msg_name
         self.checker = ReceiveChecker()
+        #: whether the class hooks every received frame (overrides :meth:`_observe`: not called otherwise)
+        self._observes = type(self)._observe is not Node._observe
         check_range("timeout_factor", timeout_factor, 1.0, 1000.0, low_inclusive=False)
         self.timeout_factor = float(timeout_factor)
         #: supervised message -> timeout [ns]; last good frame [ns]; whether it was fresh at the last check
@@ -255,19 +257,21 @@ class Node:
     # -- reception -------------------------------------------------------------------------------------
     def handle(self, frame: can.Message) -> bool:
         """Take one received frame: True if it was consumed, False if ignored or discarded as bad."""
-        self._observe(frame)
+        if self._observes:
+            self._observe(frame)
         msg_name = self._consumed.get(frame.arbitration_id)
         if msg_name is None:
             return False
         try:
-            decoded = self.codec.decode(frame)
+            decoded = self.codec.payload(frame)  # (memoised, shared by the receivers: signals read-only)
         except FrameError:
             return self._discard(msg_name, "undecodable", frame)
         verdict = self.checker.check(decoded)
         if not verdict.accepted:
             return self._discard(msg_name, verdict.status.value, frame)
         t_ns = to_ns(frame.timestamp)
-        if not self._plausible(msg_name, decoded.signals, t_ns, decoded.counter):
+        signals = decoded.signals
+        if not self._plausible(msg_name, signals, t_ns, decoded.counter):
             return self._discard(msg_name, "implausible", frame)
         self.stats.received[msg_name] += 1
         if msg_name in self._timeout_ns:
@@ -278,7 +282,7 @@ class Node:
                 if self.stats.timeouts[msg_name]:
                     self._event(t_ns, Level.INFO, f"input back: good {msg_name} after a timeout")
                 self._on_recover(msg_name, t_ns)
-        self._on_frame(msg_name, decoded.signals, t_ns)
+        self._on_frame(msg_name, signals, t_ns)
         return True
 
     def _discard(self, msg_name: str, reason: str, frame: can.Message) -> bool:
@@ -304,7 +308,8 @@ class Node:
         the first time)."""
 
     def _observe(self, frame: can.Message) -> None:
-        """Hook: every frame received, before any check (the recorder writes it here)."""
+        """Hook: every frame received, before any check (the recorder writes it here; called only when a
+        subclass overrides it)."""
 
     def _plausible(self, msg_name: str, signals: Mapping[str, float], t_ns: int, counter: int) -> bool:
         """Hook: whether the content of a frame that passed the E2E checks (alive ``counter``) is physically
@@ -313,7 +318,8 @@ class Node:
         return True
 
     def _on_frame(self, msg_name: str, signals: Mapping[str, float], t_ns: int) -> None:
-        """Hook: a good frame of a consumed message (signals in physical units), received at ``t_ns``."""
+        """Hook: a good frame of a consumed message (signals in physical units: a read-only mapping, shared by
+        the receivers of the same bytes), received at ``t_ns``."""
 
     def _signals(self, msg_name: str, now_ns: int) -> Mapping[str, float]:
         """Hook: the signals (without CRC and Counter) of the cyclic message ``msg_name`` at ``now_ns``."""

@@ -5,12 +5,13 @@ import copy
 import math
 
 import can
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bench.canbus.codec import BusFrame, Codec
-from bench.canbus.e2e import protect
+from bench.canbus.codec import BusFrame, Codec, FrameError
+from bench.canbus.e2e import crc_matches, protect
 from plant.errors import ParameterError
 
 CODEC = Codec.from_dbc()
@@ -135,3 +136,96 @@ def test_unchecked_signals_are_the_raw_signals_of_any_payload_good_crc_or_not(me
     assert list(unchecked.items()) == list(CODEC.raw_signals(message.frame_id, payload).items())
     assert not codec._decode_memo and not codec._crc_memo  # neither memoised nor CRC-checked
     assert unchecked == message.decode(payload, decode_choices=False)
+
+
+def _reference_encode(name: str, signals, counter: int) -> bytes:
+    """The codec's encode before its one-pass path: every check (Codec's own), then the layout's pack (cantools'
+    non-strict encode for what it refuses), then the E2E CRC."""
+    spec = CODEC._spec(name)
+    if any(s in signals for s in CODEC.e2e(name).names) or not 0 <= counter < 16:
+        raise ParameterError("the one-pass path is not for these")
+    data = spec.checked(signals, counter)
+    payload = spec.layout.pack(data)
+    if payload is None:
+        payload = CODEC._cantools_encode(spec, data)
+    return protect(payload, CODEC.data_id(name))
+
+
+def _odd_value(signal) -> st.SearchStrategy:
+    """Values of every kind a node might hand over: numpy scalars, bools, non-numbers, NaN and infinities."""
+    lo, hi = float(signal.minimum), float(signal.maximum)
+    return st.one_of(st.floats(lo, hi).map(np.float64), st.integers(int(lo), int(hi)).map(np.int64), st.booleans(),
+                     st.sampled_from([None, "1", math.nan, math.inf, -math.inf, [1.0]]))
+
+
+@st.composite
+def _any_encode_case(draw):
+    message, signals, counter = draw(_encode_case())
+    if signals and draw(st.integers(0, 3)) == 0:
+        signals[draw(st.sampled_from(sorted(signals)))] = draw(_odd_value(message.get_signal_by_name(
+            draw(st.sampled_from([s.name for s in message.signals if s.name not in CODEC.e2e(message.name).names])))))
+    return message, signals, counter
+
+
+def _outcome(encode, *args):
+    try:
+        return encode(*args)
+    except ParameterError as err:
+        return f"ParameterError: {err}"
+
+
+@settings(max_examples=600, deadline=None)
+@given(_any_encode_case())
+def test_one_pass_encode_gives_the_bytes_and_errors_of_checks_then_layout_pack(case) -> None:
+    message, signals, counter = case
+    assert CODEC._spec(message.name).slots is not None  # every message of the package DBC takes the one pass
+    expected = _outcome(_reference_encode, message.name, signals, counter)
+    assert _outcome(lambda *a: CODEC.encode(*a[:2], counter=a[2]), message.name, signals, counter) == expected
+    frame = _outcome(lambda *a: CODEC.message(*a[:2], counter=a[2]), message.name, signals, counter)
+    assert (bytes(frame.data) if isinstance(frame, can.Message) else frame) == expected
+
+
+def _reference_decode(message, data: bytes) -> tuple:
+    """(name, signals in order, counter, crc, crc_ok) by cantools' decode and the E2E check."""
+    e2e = CODEC.e2e(message.name)
+    values = message.decode(data, decode_choices=False, scaling=True)
+    return (message.name, [(k, v) for k, v in values.items() if k not in e2e.names], int(values[e2e.counter]),
+            int(values[e2e.crc]), crc_matches(data, CODEC.data_id(message.name)))
+
+
+@settings(max_examples=200, deadline=None)
+@given(message=st.sampled_from(MESSAGES), data=st.binary(min_size=8, max_size=8), good_crc=st.booleans(),
+       timestamp=st.floats(0, 1e4))
+def test_payload_is_the_decoded_frame_without_id_and_timestamp_and_memoised(message, data, good_crc,
+                                                                            timestamp) -> None:
+    data = data[:message.length]
+    if good_crc:
+        data = protect(data, CODEC.data_id(message.name))
+    codec = Codec(CODEC.database)
+    frame = BusFrame.standard(message.frame_id, data, timestamp=timestamp)
+    payload = codec.payload(frame)
+    expected = _reference_decode(message, data)
+    assert (payload.name, list(payload.signals.items()), payload.counter, payload.crc, payload.crc_ok) == expected
+    assert list(payload.values.items()) == list(message.decode(data, decode_choices=False).items())
+    assert codec.payload(copy.deepcopy(frame)) is payload  # one decode for every receiver of the bytes
+    decoded = codec.decode(frame)
+    assert (decoded.name, list(decoded.signals.items()), decoded.counter, decoded.crc, decoded.crc_ok) == expected
+    assert decoded.timestamp == timestamp and decoded.frame_id == message.frame_id
+    assert codec.raw_signals(message.frame_id, data) == payload.values
+    with pytest.raises(TypeError):
+        payload.signals[next(iter(payload.signals))] = 0.0  # read-only: shared by the receivers
+
+
+def test_payload_refuses_what_decode_refuses() -> None:
+    good = CODEC.message("WheelSpeed", {"WheelAngularSpeed": 1.0}, counter=0)
+    bad = [can.Message(arbitration_id=good.arbitration_id, data=good.data, is_extended_id=True),
+           can.Message(arbitration_id=good.arbitration_id, is_remote_frame=True, dlc=5),
+           can.Message(arbitration_id=0x7FE, data=good.data, is_extended_id=False),
+           can.Message(arbitration_id=good.arbitration_id, data=bytes(good.data) + b"\x00", is_extended_id=False)]
+    for msg in bad:
+        with pytest.raises(FrameError) as from_decode:
+            CODEC.decode(msg)
+        with pytest.raises(FrameError) as from_payload:
+            CODEC.payload(msg)
+        assert type(from_payload.value) is type(from_decode.value)
+        assert str(from_payload.value) == str(from_decode.value)

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from bench.canbus.codec import Codec
 from bench.canbus.e2e import (
     AliveCounters,
+    CheckResult,
     E2EStatus,
     ReceiveChecker,
     classify_counter,
@@ -101,6 +102,14 @@ def test_classify_counter_is_a_function_of_the_step_only(previous: int, step: in
     assert result.accepted == (1 <= step <= max_delta)
     assert result.lost == (step - 1 if step > 1 else 0)
 
+
+
+@pytest.mark.parametrize("status", list(E2EStatus))
+def test_a_verdict_is_accepted_exactly_when_its_status_is(status: E2EStatus) -> None:
+    for lost in (0, 3):
+        result = CheckResult(status, lost=lost)
+        assert result.accepted is status.accepted
+        assert result == CheckResult(status, lost=lost) and repr(result) == f"CheckResult(status={status!r}, lost={lost})"
 
 
 def test_bad_checker_options() -> None:
