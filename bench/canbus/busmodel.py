@@ -18,8 +18,7 @@ from __future__ import annotations
 
 import heapq
 from collections import Counter
-from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import can
 
@@ -29,9 +28,8 @@ from bench.clock import NS_PER_S
 from plant.errors import check_positive
 
 
-@dataclass(frozen=True, slots=True)
-class Transmission:
-    """One frame's trip over the bus (times in integer ns of bus time)."""
+class Transmission(NamedTuple):
+    """One frame's trip over the bus (times in integer ns of bus time); a named tuple, made once per frame."""
 
     frame: can.Message
     sender: str
@@ -65,12 +63,16 @@ class BusModel:
         check_positive("bitrate", bitrate, unit="bit/s")
         self.bitrate = float(bitrate)
         self._frame_bits = frame_bits or _exact_frame_bits
+        #: bits(frame) without the dispatch: the default frame_bits itself, a custom one through the memo
+        self._bits_of = _exact_frame_bits if self._frame_bits is _exact_frame_bits else self._memoised_bits
         self.intermission_bits = int(intermission_bits)
         self._pending: list[tuple[int, int, int, can.Message, str]] = []  # (id, seq, queued_ns, frame, sender)
         self._seq = 0
         self._current: Transmission | None = None
         self._free_ns = 0
         self._bits_cache: dict[tuple[int, bytes], int] = {}
+        #: bits -> (bus time of the whole frame, start to end of frame) [ns]: a handful of lengths recur
+        self._times: dict[int, tuple[int, int]] = {}
         #: total time the bus carried bits [ns]
         self.busy_ns = 0
         #: frames carried, per arbitration ID
@@ -83,8 +85,9 @@ class BusModel:
         """Bits ``frame`` occupies on the bus (a custom ``frame_bits`` is memoised on ID and payload: stuffing
         depends on both; the default one is not: alive counters make most payloads new, and it takes its
         header from a table per ID and DLC)."""
-        if self._frame_bits is _exact_frame_bits:
-            return _exact_frame_bits(frame)
+        return self._bits_of(frame)
+
+    def _memoised_bits(self, frame: can.Message) -> int:
         key = (frame.arbitration_id, bytes(frame.data))
         n = self._bits_cache.get(key)
         if n is None:
@@ -120,19 +123,18 @@ class BusModel:
 
     def arbitrate(self, now_ns: int) -> Transmission | None:
         """If the bus is free at ``now_ns``, start the winning queued frame (lowest ID) and return it."""
-        if self._current is not None or not self._pending:
-            return None
-        start = max(now_ns, self._free_ns)
-        if start > now_ns:
+        if self._current is not None or not self._pending or self._free_ns > now_ns:
             return None
         ident, _, queued, frame, sender = heapq.heappop(self._pending)
-        bits = self.bits(frame)
-        total_ns = self._bit_time_ns(bits)
-        end = start + self.wire_ns(frame, bits)
-        self._free_ns = start + total_ns
+        bits = self._bits_of(frame)
+        times = self._times.get(bits)
+        if times is None:
+            times = self._times[bits] = (self._bit_time_ns(bits), self.wire_ns(frame, bits))
+        total_ns, wire_ns = times
+        self._free_ns = now_ns + total_ns
         self.busy_ns += total_ns
         self.frames[ident] += 1
-        self._current = Transmission(frame, sender, queued, start, end, bits)
+        self._current = Transmission(frame, sender, queued, now_ns, now_ns + wire_ns, bits)
         return self._current
 
     def load(self, duration_ns: int) -> float:

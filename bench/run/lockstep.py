@@ -144,7 +144,7 @@ class LockstepBench:
                         due[i] = d
                         if d is not None:
                             heapq.heappush(heap, (d, i))
-        lat = tx.latency_ns
+        lat = tx.end_ns - tx.queued_ns  # tx.latency_ns
         ident = frame.arbitration_id
         if lat > self._latency.get(ident, -1):
             self._latency[ident] = lat
@@ -170,14 +170,29 @@ class LockstepBench:
         due: list[int | None] = [n.next_due_ns() for n in self.nodes]
         heap = [(d, i) for i, d in enumerate(due) if d is not None]
         heapq.heapify(heap)
-        while (t := _next_instant(heap, due, bus.next_event_ns(), end_ns)) is not None:
-            t = max(t, self.clock.now_ns)
-            self.clock.advance_to(t)
+        clock = self.clock
+        now = clock.now_ns
+        heappop = heapq.heappop
+        while True:
+            # the next instant: the earlier of the first node due by end_ns and the bus model's next event
+            while heap and heap[0][0] != due[heap[0][1]]:  # an entry superseded by its node's later due time
+                heappop(heap)
+            t_bus = bus.next_event_ns()
+            t = heap[0][0] if heap and heap[0][0] <= end_ns else None
+            if t is None or (t_bus is not None and t_bus <= t):
+                if t_bus is None:
+                    break
+                t = t_bus
+            if t < now:
+                t = now
+            clock.advance_to(t)
+            now = t
             # the nodes due now, fixed before the delivery (as if polled at the instant's start)
-            ready = _pop_ready(heap, due, t) if t <= end_ns else []
-            tx = bus.complete(t)
-            if tx is not None:
-                self._deliver(tx, due, heap)
+            ready = _pop_ready(heap, due, t) if heap and heap[0][0] <= t <= end_ns else None
+            if t_bus is not None and t_bus <= t:
+                tx = bus.complete(t)
+                if tx is not None:
+                    self._deliver(tx, due, heap)
             if ready:
                 self._advance(ready, t, due, heap)
             bus.arbitrate(t)
@@ -204,18 +219,6 @@ class LockstepBench:
             d = due[i] = node.next_due_ns()
             if d is not None:
                 heapq.heappush(heap, (d, i))
-
-
-def _next_instant(heap: list[tuple[int, int]], due: list[int | None], t_bus: int | None, end_ns: int) -> int | None:
-    """The next instant [ns]: the earlier of the first node due by ``end_ns`` and the bus model's next event
-    ``t_bus``; None when neither is left. Drops superseded heap entries (an entry whose time is no longer its
-    node's ``due``)."""
-    while heap and heap[0][0] != due[heap[0][1]]:
-        heapq.heappop(heap)
-    t_nodes = heap[0][0] if heap and heap[0][0] <= end_ns else None
-    if t_nodes is None:
-        return t_bus
-    return t_nodes if t_bus is None or t_nodes < t_bus else t_bus
 
 
 def _pop_ready(heap: list[tuple[int, int]], due: list[int | None], t: int) -> list[int]:
