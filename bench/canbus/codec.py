@@ -98,12 +98,16 @@ class Payload:
     def __init__(self, name: str, values: dict[str, SignalValue], e2e: E2ESignals, crc_ok: bool) -> None:
         self.name = name
         self.values = values
-        names = e2e.names
-        self.signals: Mapping[str, SignalValue] = MappingProxyType({k: v for k, v in values.items()
-                                                                    if k not in names})
+        signals = dict(values)  # then without the E2E signals: the others in the DBC's order
+        del signals[e2e.crc], signals[e2e.counter]
+        self.signals: Mapping[str, SignalValue] = MappingProxyType(signals)
         self.counter = int(values[e2e.counter])
         self.crc = int(values[e2e.crc])
         self.crc_ok = crc_ok
+
+
+#: channel types a deep copy leaves as they are (copy.deepcopy returns them unchanged)
+_ATOMIC_CHANNELS = (str, int, type(None))
 
 
 class BusFrame(can.Message):
@@ -148,7 +152,7 @@ class BusFrame(can.Message):
         copy.is_remote_frame = self.is_remote_frame
         copy.is_error_frame = self.is_error_frame
         channel = self.channel
-        copy.channel = channel if isinstance(channel, (str, int, type(None))) else deepcopy(channel, memo)
+        copy.channel = channel if isinstance(channel, _ATOMIC_CHANNELS) else deepcopy(channel, memo)
         copy.dlc = self.dlc
         copy.data = bytearray(self.data)
         copy.is_fd = self.is_fd
@@ -450,7 +454,7 @@ class Codec:
                 timestamp: float = 0.0, channel: str | int | None = None) -> can.Message:
         """Encode message ``name`` (see :meth:`encode`) as a classic-CAN :class:`can.Message` (a
         :class:`BusFrame`) stamped ``timestamp`` [s]."""
-        spec = self._spec(name)
+        spec = self._by_name.get(name) or self._spec(name)  # (the latter raises for an unknown name)
         return BusFrame.standard(spec.message.frame_id, self._encode(spec, signals, counter), timestamp=timestamp,
                                  channel=channel)
 
@@ -466,7 +470,8 @@ class Codec:
 
         Raises :class:`FrameError` like :meth:`decode`.
         """
-        _check_kind(msg)
+        if msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame:
+            _check_kind(msg)  # raises
         return self._payload(msg.arbitration_id, bytes(msg.data))
 
     def decode_data(self, frame_id: int, data: bytes | bytearray, *, timestamp: float = 0.0) -> DecodedFrame:
@@ -516,8 +521,10 @@ class Codec:
         key = (frame_id, data)
         payload = self._decode_memo.get(key)
         if payload is None:
-            spec = self._received_spec(frame_id, data)
-            values = self._unpacked(spec, data)
+            spec = self._by_id.get(frame_id)
+            if spec is None or len(data) != spec.message.length:
+                spec = self._received_spec(frame_id, data)  # raises
+            values = self._unpacked(spec, data) if spec.layout is None else spec.layout.unpack(data)
             if len(self._decode_memo) >= self.DECODE_MEMO_SIZE:
                 self._decode_memo.clear()
             payload = self._decode_memo[key] = Payload(

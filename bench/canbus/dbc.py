@@ -13,7 +13,7 @@ plain ``CRC``, the counter ``<Message>_Counter`` or plain ``Counter``.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import logging
 from functools import lru_cache
 from pathlib import Path
@@ -56,15 +56,15 @@ E2E_LAYOUT: dict[str, tuple[int, int]] = {"CRC": (0, 8), "Counter": (8, 4)}
 
 @dataclass(frozen=True, slots=True)
 class E2ESignals:
-    """The names of a message's E2E profile 2 signals: ``crc`` (byte 0) and ``counter`` (low nibble of byte 1)."""
+    """The names of a message's E2E profile 2 signals: ``crc`` (byte 0) and ``counter`` (low nibble of byte 1);
+    ``names``: both (made once: every decoded payload asks)."""
 
     crc: str
     counter: str
+    names: frozenset[str] = field(init=False, repr=False, compare=False)
 
-    @property
-    def names(self) -> frozenset[str]:
-        """Both names."""
-        return frozenset((self.crc, self.counter))
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "names", frozenset((self.crc, self.counter)))
 
     def role(self, role: str) -> str:
         """The name of the signal of ``role`` (a key of :data:`E2E_LAYOUT`: ``"CRC"`` or ``"Counter"``)."""

@@ -79,6 +79,10 @@ def next_counter(counter: int) -> int:
     return (counter + 1) % COUNTER_MODULO
 
 
+#: next_counter of every counter value (a table: every frame sent takes the next)
+_SUCCESSOR = tuple(next_counter(c) for c in range(COUNTER_MODULO))
+
+
 class AliveCounters:
     """Sender side: one alive counter per message name, starting at ``start`` and wrapping 15 -> 0."""
 
@@ -91,7 +95,7 @@ class AliveCounters:
     def next(self, name: str) -> int:
         """The counter to send with the next frame of ``name`` (then advance it)."""
         value = self._next.get(name, self._start)
-        self._next[name] = next_counter(value)
+        self._next[name] = _SUCCESSOR[value]
         return value
 
 
@@ -170,7 +174,8 @@ class ReceiveChecker:
             raise ParameterError(f"max_delta: expected an integer in [1, 15], got {max_delta!r}")
         self._max_delta = max_delta
         self._last: dict[str, int] = {}
-        self._tally: dict[str, collections.Counter[E2EStatus]] = {}
+        #: per message: verdicts counted by their status's value
+        self._tally: dict[str, collections.Counter[str]] = {}
         self._lost: collections.Counter[str] = collections.Counter()
 
     def check(self, frame: CheckedFrame) -> CheckResult:
@@ -185,7 +190,7 @@ class ReceiveChecker:
         tally = self._tally.get(name)
         if tally is None:  # (not setdefault: it would build a Counter for every frame)
             tally = self._tally[name] = collections.Counter()
-        tally[result.status] += 1
+        tally[result.status._value_] += 1  # by value: a str hashes in C, an Enum member in Python
         if result.lost:  # (a Counter reads 0 for a name never counted)
             self._lost[name] += result.lost
         return result
@@ -193,12 +198,12 @@ class ReceiveChecker:
     def count(self, name: str, status: E2EStatus | None = None) -> int:
         """Frames of ``name`` received with verdict ``status`` (all frames if ``None``)."""
         tally = self._tally.get(name, collections.Counter())
-        return tally.total() if status is None else tally[status]
+        return tally.total() if status is None else tally[status.value]
 
     def discarded(self, name: str) -> int:
         """Frames of ``name`` the receiver should have thrown away (CRC error, repeat, wrong sequence)."""
         tally = self._tally.get(name, collections.Counter())
-        return sum(n for status, n in tally.items() if not status.accepted)
+        return sum(n for value, n in tally.items() if value not in _ACCEPTED)
 
     def lost(self, name: str) -> int:
         """Frames of ``name`` inferred missing from counter jumps."""
@@ -206,5 +211,5 @@ class ReceiveChecker:
 
     def summary(self) -> dict[str, dict[str, int]]:
         """Per message: count of every verdict, plus ``lost`` and ``discarded`` (JSON-serialisable)."""
-        return {name: {**{s.value: tally[s] for s in E2EStatus}, "lost": self._lost[name],
+        return {name: {**{s.value: tally[s.value] for s in E2EStatus}, "lost": self._lost[name],
                        "discarded": self.discarded(name)} for name, tally in self._tally.items()}

@@ -161,24 +161,41 @@ _STUFF_TABLE_7 = _stuff_table(7)
 _STANDARD_HEADER_BITS = 19
 
 
+def _crc15_zero_bytes(crc: int, count: int) -> int:
+    """The CRC-15 register ``crc`` after ``count`` more zero bytes."""
+    for _ in range(count):
+        crc = ((crc << 8) & 0x7FFF) ^ _CRC15_TABLE[(crc >> 7) & 0xFF]
+    return crc
+
+
+@lru_cache(maxsize=MAX_DLC + 1)
+def _crc15_positions(n: int) -> tuple[tuple[int, ...], ...]:
+    """Per byte position ``i`` of an ``n``-byte data field, per byte value: what that byte adds (XOR) to the
+    CRC-15 register at the end of the data field. The register's byte step is linear in (register, byte), so
+    the register after the data is the header's register carried through ``n`` zero bytes XOR these."""
+    return tuple(tuple(_crc15_zero_bytes(_CRC15_TABLE[byte], n - 1 - i) for byte in range(256)) for i in range(n))
+
+
 @lru_cache(maxsize=4096)
-def _standard_header(arbitration_id: int, dlc: int) -> tuple[int, int, int]:
-    """(CRC-15 register, stuff bits so far, stuffing state) after the header of a standard data frame."""
+def _standard_header(arbitration_id: int, dlc: int) -> tuple[int, int, int, tuple[tuple[int, ...], ...]]:
+    """After the header of a standard data frame: (the CRC-15 register carried through ``dlc`` zero data bytes,
+    stuff bits so far, stuffing state), and the data bytes' contributions :func:`_crc15_positions`."""
     bits = (arbitration_id << 7) | dlc  # SOF=0 leads, RTR=IDE=r0=0
     stuff, state = 0, _IDLE_STATE
     for i in range(_STANDARD_HEADER_BITS - 1, -1, -1):
         added, state = _stuff_step(state, (bits >> i) & 1)
         stuff += added
-    return crc15(bits, _STANDARD_HEADER_BITS), stuff, state
+    return _crc15_zero_bytes(crc15(bits, _STANDARD_HEADER_BITS), dlc), stuff, state, _crc15_positions(dlc)
 
 
 def _standard_data_frame_bits(arbitration_id: int, data: bytes | bytearray) -> int:
-    """:func:`frame_bits_of` of a standard data frame from a precomputed header: CRC and stuffing continued
-    byte-wise over the data and the CRC field (the same bit sequence, so the same count)."""
-    crc, stuff, state = _standard_header(arbitration_id, len(data))
-    crc_table, stuff_table = _CRC15_TABLE, _STUFF_TABLE
-    for byte in data:
-        crc = ((crc << 8) & 0x7FFF) ^ crc_table[((crc >> 7) ^ byte) & 0xFF]
+    """:func:`frame_bits_of` of a standard data frame from a precomputed header: the data bytes' CRC-15
+    contributions by position, the stuffing continued byte-wise over the data and the CRC field (the same bit
+    sequence, so the same count)."""
+    crc, stuff, state, positions = _standard_header(arbitration_id, len(data))
+    stuff_table = _STUFF_TABLE
+    for byte, contribution in zip(data, positions):
+        crc ^= contribution[byte]
         added, state = stuff_table[state][byte]
         stuff += added
     added, state = _STUFF_TABLE_7[state][crc >> 8]

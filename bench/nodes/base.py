@@ -222,7 +222,8 @@ class Node:
             self.start(now_ns)
         self._now_ns = now_ns
         self._due = None
-        self._supervise(now_ns)
+        if now_ns > self._quiet_until_ns:  # (else no supervised message can have gone stale)
+            self._supervise(now_ns)
         if self._oneshots:
             for callback in self._oneshots.pop_due(now_ns):
                 callback(now_ns)
@@ -245,7 +246,18 @@ class Node:
         if ranges is None:
             message = self.codec.database.get_message_by_name(msg_name)
             ranges = self._ranges[msg_name] = {s.name: (s.minimum, s.maximum) for s in message.signals}
-        return {name: _saturate(float(x), *ranges[name]) for name, x in signals.items()}
+        out = {}
+        for name, x in signals.items():  # each within [low, high] (None: unbounded); a NaN: low (0.0 if None)
+            low, high = ranges[name]
+            x = float(x)
+            if x != x:
+                x = 0.0 if low is None else float(low)
+            elif low is not None and x < low:
+                x = float(low)
+            elif high is not None and x > high:
+                x = float(high)
+            out[name] = x
+        return out
 
     def send(self, msg_name: str, signals: Mapping[str, float]) -> None:
         """Encode ``msg_name`` with the next alive counter and the CRC and queue it for transmission."""
@@ -328,11 +340,3 @@ class Node:
     def finish(self) -> None:
         """Hook: the run is over (the recorder closes its file)."""
 
-
-def _saturate(x: float, low: float | None, high: float | None) -> float:
-    """``x`` within [low, high] (None: unbounded); a NaN becomes ``low`` (0.0 when unbounded)."""
-    if x != x:
-        return 0.0 if low is None else float(low)
-    if low is not None and x < low:
-        return float(low)
-    return float(high) if high is not None and x > high else x

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from bench.canbus.codec import Codec
 from bench.canbus.frames import (
+    _standard_header,
     count_stuff_bits,
     crc15,
     duration_s,
@@ -158,3 +159,14 @@ def test_fast_path_of_standard_data_frames_equals_the_general_one(arbitration_id
     bits, nbits = stuffed_region(arbitration_id, data)
     sent = _stuff_reference(format(bits, f"0{nbits}b"))
     assert frame_bits(msg) == frame_bits_of(arbitration_id, data) == len(sent) + 10 + 3
+
+
+@given(arbitration_id=st.integers(0, 0x7FF), data=_BYTES)
+def test_the_crc_from_byte_contributions_is_the_crc15_of_header_and_data(arbitration_id: int, data: bytes) -> None:
+    """The fast path's CRC: the header's register carried through the data field's length of zero bytes, XOR
+    each data byte's contribution at its position (CRC-15's byte step is linear)."""
+    crc, _, _, positions = _standard_header(arbitration_id, len(data))
+    for byte, contribution in zip(data, positions):
+        crc ^= contribution[byte]
+    bits, _ = stuffed_region(arbitration_id, data)
+    assert crc == bits & 0x7FFF  # the region ends with the CRC field

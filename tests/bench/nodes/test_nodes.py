@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from bench.canbus.codec import Codec
 from bench.canbus.dbc import cycle_time_s
@@ -141,3 +143,29 @@ def test_a_ground_speed_jump_no_vehicle_can_make_is_discarded(codec: Codec) -> N
     trusting = ControllerNode(ControllerConfig(plausibility_factor=None), codec=codec)
     assert trusting.handle(_frame(codec, "VehicleSpeed", 20.0, 0, 0.020))
     assert trusting.handle(_frame(codec, "VehicleSpeed", 40.0, 1, 0.040))
+
+
+def _reference_saturate(x: float, low, high) -> float:
+    """Node.saturated's clamp of one value before it was written inline."""
+    if x != x:
+        return 0.0 if low is None else float(low)
+    if low is not None and x < low:
+        return float(low)
+    return float(high) if high is not None and x > high else x
+
+
+_SATURATE_CODEC = Codec.from_dbc()
+
+
+@settings(max_examples=300, deadline=None)
+@given(message=st.sampled_from(_SATURATE_CODEC.database.messages), data=st.data())
+def test_saturated_clamps_each_signal_like_the_reference(message, data) -> None:
+    node = DriverNode(Scenario("t-v1", 1.0, ()), codec=_SATURATE_CODEC)
+    names = data.draw(st.lists(st.sampled_from([s.name for s in message.signals]), unique=True, min_size=1))
+    values = {n: data.draw(st.one_of(st.floats(), st.integers(-10**6, 10**6), st.booleans())) for n in names}
+    got = node.saturated(message.name, values)
+    ranges = {s.name: (s.minimum, s.maximum) for s in message.signals}
+    expected = {n: _reference_saturate(float(x), *ranges[n]) for n, x in values.items()}
+    assert list(got) == list(expected)
+    assert all(type(got[n]) is type(expected[n]) and (got[n] == expected[n] or got[n] != got[n] and
+                                                        expected[n] != expected[n]) for n in got)
