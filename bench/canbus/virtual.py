@@ -45,7 +45,8 @@ class LockstepVirtualBus(VirtualBus):
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         # VirtualBus.send, the copy made by the message's __deepcopy__ directly (what copy.deepcopy calls)
-        self._check_if_open()
+        if not self._open:
+            self._check_if_open()  # raises
         timestamp = msg.timestamp if self.preserve_timestamps else time.time()
         own, channel_id, own_too = self.queue, self.channel_id, self.receive_own_messages
         # copy.deepcopy(msg) finds no copier for a message class in its table of built-in types and calls its
@@ -71,7 +72,8 @@ class LockstepVirtualBus(VirtualBus):
             return super().recv(timeout)
         # BusABC.recv(timeout=0): one message off the queue, returned if it passes the filters, else None (its
         # time left is then 0 - elapsed <= 0); a can.Message is always true (__bool__)
-        self._check_if_open()
+        if not self._open:
+            self._check_if_open()  # raises
         try:
             msg = self.queue.get(block=False)
         except queue.Empty:

@@ -209,7 +209,10 @@ class Node:
         cached = self._due
         if cached is not None:
             return cached[0]
-        due = min([t.next_ns for t, _ in self._timers], default=None)
+        due = None
+        for timer, _ in self._timers:
+            if due is None or timer.next_ns < due:
+                due = timer.next_ns
         once = self._oneshots.peek_time()
         if once is not None:
             due = once if due is None else min(due, once)
