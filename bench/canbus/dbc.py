@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
-import logging
 from functools import lru_cache
 from pathlib import Path
 from typing import Protocol
