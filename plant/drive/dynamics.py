@@ -3,7 +3,7 @@ linearly implicit fixed step (:func:`step`) and the bulk temperature of the trea
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from typing import Mapping, NoReturn
 
 import numpy as np
 
@@ -15,6 +15,9 @@ from .state import DriveOutputs, DriveState
 
 GRAVITY = 9.81
 """Standard gravity [m/s²]."""
+
+_new = tuple.__new__
+"""``_new(DriveState, (…))`` makes the NamedTuple without its Python ``__new__`` (half the cost per step)."""
 
 
 def _as_params(params: DriveParams | Mapping[str, object]) -> DriveParams:
@@ -36,6 +39,11 @@ def _rigid_only(p: DriveParams) -> DriveParams:
         raise ParameterError(f"torsion: the rigid drive's step got a torsional drivetrain ({p.torsion.name}); "
                              f"expected torsion=None, or plant.drive.torsional_step / torsional_rhs")
     return p
+
+
+def refuse_step(dt: float) -> NoReturn:
+    """Raise the ParameterError of a step ``dt`` [s] that is not > 0 (a NaN included)."""
+    raise ParameterError(f"dt: expected > 0 s, got {dt!r}")
 
 
 def bulk_temperature_step(theta_bulk: float, power: float, speed: float, contact_temperature: float | None,
@@ -68,8 +76,11 @@ def _heating_rate(theta_bulk: float, out: DriveOutputs, speed: float, p: DrivePa
 
 
 def _torque_target(request: float, p: DriveParams) -> float:
-    """Where the axle torque heads: the request clipped to ±``max_torque`` [N m]."""
-    return max(-p.max_torque, min(p.max_torque, request))
+    """Where the axle torque heads: the request clipped to ±``max_torque`` [N m], as
+    ``max(-max_torque, min(max_torque, request))`` (a NaN to +max_torque) without the builtins' call cost."""
+    limit = p.max_torque
+    upper = request if request < limit else limit
+    return upper if upper > -limit else -limit
 
 
 def _accelerations(force: float, torque: float, resistance: float, grade: float, p: DriveParams
@@ -125,35 +136,36 @@ def _evaluate(state: DriveState, u, p: DriveParams, curve=None
     With ``curve`` (a :class:`plant.drive.peak.CreepCurve` covering the operating point) the law values come from
     its table; otherwise from one law call at ξ and ξ + h (the slope by a forward difference).
     """
-    v, omega, torque, theta_b = state.speed, state.omega, state.torque, state.theta_bulk
-    friction, roughness = float(u[1]), float(u[2])
-    radius = p.wheel_radius
-    v0 = max(abs(v), p.v_reg)
+    v, omega, torque, theta_b, _ = state
+    radius, v_reg = p.wheel_radius, p.v_reg
+    speed = abs(v)
+    v0 = v_reg if v_reg > speed else speed          # max(|v|, v_reg), in max's own order
     slip = omega * radius - v
     xi = slip / v0
-    clipped = abs(xi) >= 1.0
-    xc = max(-1.0, min(1.0, xi))
+    xc = (xi if xi > -1.0 else -1.0) if xi < 1.0 else 1.0   # max(-1, min(1, ξ)), a NaN to 1 as there
     if curve is not None:
         f0, slope, mu, temp = curve.at(xc, v0)
     else:
-        h = 1e-6 + 1e-3 * abs(xc)
-        x2 = xc + h if xc + h <= 1.0 else xc - h
-        forces = _law_forces(p, p.rail_params(friction, roughness), theta_b, np.array([xc, x2]),
-                             np.array([v0, v0]))
-        f0, f1 = float(forces.fx[0]), float(forces.fx[1])
-        slope = (f1 - f0) / (x2 - xc)
-        mu = friction if forces.mu is None else float(forces.mu[0])
-        temp = float(contact_temperature(forces, theta_b)[0])
-    load = p.wheel_load
-    out = DriveOutputs(creepage=xi, creep_force=2.0 * f0, traction_coeff=f0 / load, slope=slope / load, mu=mu,
-                       contact_temperature=temp, frictional_power=abs(2.0 * f0 * slip),
-                       motor_torque=torque / p.gear_ratio, motor_speed=omega * p.gear_ratio)
-    if clipped:
-        dxi_dv = dxi_dw = 0.0
-    else:
-        dxi_dw = radius / v0
-        dxi_dv = -(1.0 + (xi if v > 0 else -xi)) / v0 if abs(v) > p.v_reg else -1.0 / v0
-    return out, (f0, slope, dxi_dv, dxi_dw)
+        f0, slope, mu, temp = _law_point(p, float(u[1]), float(u[2]), theta_b, xc, v0)
+    load, gear = p.wheel_load, p.gear_ratio
+    force = 2.0 * f0
+    out = _new(DriveOutputs, (xi, force, f0 / load, slope / load, mu, temp, abs(force * slip), torque / gear,
+                              omega * gear))
+    if abs(xi) >= 1.0:  # clipped: the law sees ξ = ±1 whatever the speeds
+        return out, (f0, slope, 0.0, 0.0)
+    dxi_dv = -(1.0 + (xi if v > 0 else -xi)) / v0 if speed > v_reg else -1.0 / v0
+    return out, (f0, slope, dxi_dv, radius / v0)
+
+
+def _law_point(p: DriveParams, friction: float, roughness: float, theta_b: float, xc: float, v0: float
+               ) -> tuple[float, float, float, float]:
+    """(F, dF/dξ of one wheel, μ, Θ) from one law call at ξ and ξ + h (the slope by a forward difference)."""
+    h = 1e-6 + 1e-3 * abs(xc)
+    x2 = xc + h if xc + h <= 1.0 else xc - h
+    forces = _law_forces(p, p.rail_params(friction, roughness), theta_b, np.array([xc, x2]), np.array([v0, v0]))
+    f0, f1 = float(forces.fx[0]), float(forces.fx[1])
+    mu = friction if forces.mu is None else float(forces.mu[0])
+    return f0, (f1 - f0) / (x2 - xc), mu, float(contact_temperature(forces, theta_b)[0])
 
 
 def step(state, u, dt: float, params: DriveParams, *, curve=None, heat: bool = True
@@ -183,19 +195,27 @@ def step(state, u, dt: float, params: DriveParams, *, curve=None, heat: bool = T
     (new state, outputs at the state entering the step)
     """
     if not dt > 0.0:
-        raise ParameterError(f"dt: expected > 0 s, got {dt!r}")
+        refuse_step(dt)
     p = _rigid_only(params)
     s = state if isinstance(state, DriveState) else DriveState(*(float(c) for c in state))
-    t_req, grade = float(u[0]), float(u[3])
+    return _advance(s, u, float(u[0]), float(u[3]), dt, p, curve, heat)
+
+
+def _advance(s: DriveState, u, torque_request: float, grade: float, dt: float, p: DriveParams, curve, heat: bool
+             ) -> tuple[DriveState, DriveOutputs]:
+    """:func:`step` without its checks (what :class:`plant.drive.Drive` calls every step): ``s`` a DriveState,
+    ``torque_request`` and ``grade`` u[0] and u[3] as floats, ``dt`` > 0, ``p`` a rigid drive's."""
     out, (force, slope, dxi_dv, dxi_dw) = _evaluate(s, u, p, curve)
+    speed, omega, torque, theta_b, position = s
     # torque lag, exact for a held request; its mean over the step drives the wheel
-    target = _torque_target(t_req, p)
-    decay = math.exp(-dt / p.torque_lag)
-    torque_new = target + (s.torque - target) * decay
-    torque_mean = target + (s.torque - target) * (1.0 - decay) * p.torque_lag / dt
+    target = _torque_target(torque_request, p)
+    lag = p.torque_lag
+    decay = math.exp(-dt / lag)
+    torque_new = target + (torque - target) * decay
+    torque_mean = target + (torque - target) * (1.0 - decay) * lag / dt
     # linearly implicit Euler on (v, ω)
     m, inertia, radius = p.mass, p.inertia, p.wheel_radius
-    resistance, dresistance = _running_resistance_scalar(s.speed, p)
+    resistance, dresistance = _running_resistance_scalar(speed, p)
     f_v, f_w = _accelerations(force, torque_mean, resistance, grade, p)
     a11 = (2.0 * slope * dxi_dv - dresistance) / m
     a12 = 2.0 * slope * dxi_dw / m
@@ -205,11 +225,8 @@ def step(state, u, dt: float, params: DriveParams, *, curve=None, heat: bool = T
     det = m11 * m22 - m12 * m21
     if det < 0.1:  # only for an absurdly steep falling creep curve: fall back to the explicit step
         m11, m12, m21, m22, det = 1.0, 0.0, 0.0, 1.0, 1.0
-    dv = dt * (f_v * m22 - m12 * f_w) / det
-    dw = dt * (m11 * f_w - m21 * f_v) / det
-    v_new = s.speed + dv
-    theta_new = s.theta_bulk
+    v_new = speed + dt * (f_v * m22 - m12 * f_w) / det
+    omega_new = omega + dt * (m11 * f_w - m21 * f_v) / det
     if heat:
-        theta_new = _bulk_step(s.theta_bulk, out.frictional_power, s.speed, out, dt, p)
-    new = DriveState(v_new, s.omega + dw, torque_new, theta_new, s.position + 0.5 * (s.speed + v_new) * dt)
-    return new, out
+        theta_b = _bulk_step(theta_b, out.frictional_power, speed, out, dt, p)
+    return _new(DriveState, (v_new, omega_new, torque_new, theta_b, position + 0.5 * (speed + v_new) * dt)), out

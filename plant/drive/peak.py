@@ -115,18 +115,38 @@ class CreepCurve:
                 and rail.friction == self.friction and rail.roughness == self.roughness)
 
     def at(self, creepage: float, speed: float) -> tuple[float, float, float, float]:
-        """(force of one wheel [N], dF/dξ [N], μ [-], Θ [K]) at ``creepage`` (in [-1, 1]) and ``speed``."""
-        xi = self.xi
-        i = min(max(bisect_right(xi, creepage) - 1, 0), len(xi) - 2)
-        x0, x1 = xi[i], xi[i + 1]
-        t = (creepage - x0) / (x1 - x0)
-        w = (speed - self.v_lo) / (self.v_hi - self.v_lo)
-        lo, hi = self.fx_lo, self.fx_hi
-        f0 = lo[i] + w * (hi[i] - lo[i])
-        f1 = lo[i + 1] + w * (hi[i + 1] - lo[i + 1])
-        mu = _blend(self.mu_lo, self.mu_hi, i, t, w)
-        temp = _blend(self.temp_lo, self.temp_hi, i, t, w)
-        return f0 + t * (f1 - f0), (f1 - f0) / (x1 - x0), mu, temp
+        """(force of one wheel [N], dF/dξ [N], μ [-], Θ [K]) at ``creepage`` (in [-1, 1]) and ``speed``: linear
+        in creepage between the grid points around it and in speed between the rows (:meth:`_segments`)."""
+        x0, dx, f_lo, df_lo, f_lo1, df_lo1, mu_lo, dmu_lo, mu_hi, dmu_hi, t_lo, dt_lo, t_hi, dt_hi = \
+            self._segments[bisect_right(self.xi, creepage)]
+        t = (creepage - x0) / dx
+        w = (speed - self.v_lo) / self._speed_span
+        f0 = f_lo + w * df_lo
+        f1 = f_lo1 + w * df_lo1
+        mu_a, mu_b = mu_lo + t * dmu_lo, mu_hi + t * dmu_hi
+        temp_a, temp_b = t_lo + t * dt_lo, t_hi + t * dt_hi
+        return f0 + t * (f1 - f0), (f1 - f0) / dx, mu_a + w * (mu_b - mu_a), temp_a + w * (temp_b - temp_a)
+
+    @cached_property
+    def _speed_span(self) -> float:
+        return self.v_hi - self.v_lo
+
+    @cached_property
+    def _segments(self) -> tuple[tuple[float, ...], ...]:
+        """Per grid interval [ξ_i, ξ_i+1] what :meth:`at` needs, the differences taken once (the same floats
+        as taken per call): (ξ_i, ξ_i+1 − ξ_i; the force at ξ_i on the low row and the high row's excess
+        over it, the same at ξ_i+1; μ on each row at ξ_i and its rise to ξ_i+1; the same for Θ).
+
+        Indexed by ``bisect_right(xi, ξ)``: entry k is the interval starting at grid point k − 1, the first
+        and the last interval repeated at both ends (a creepage below or at the grid's ends takes those)."""
+        xi = np.asarray(self.xi)
+        fx_lo, fx_hi = np.asarray(self.fx_lo), np.asarray(self.fx_hi)
+        rows = (np.asarray(r) for r in (self.mu_lo, self.mu_hi, self.temp_lo, self.temp_hi))
+        rises = [(r[:-1], np.diff(r)) for r in rows]
+        columns = (xi[:-1], np.diff(xi), fx_lo[:-1], (fx_hi - fx_lo)[:-1], fx_lo[1:], (fx_hi - fx_lo)[1:],
+                   *(a for pair in rises for a in pair))
+        segments = list(zip(*(c.tolist() for c in columns)))
+        return (segments[0], *segments, segments[-1])
 
     def peak(self, speed: float, wheel_load: float) -> tuple[float, float]:
         """(peak F/N [-], creepage at the peak [-]) on the traction side at ``speed``: the peaks of the two
@@ -150,12 +170,6 @@ def _row_peak(f: tuple[float, ...], xi: tuple[float, ...], log_step: float) -> t
     curvature = f0 - 2.0 * f1 + f2
     shift = min(1.0, max(-1.0, 0.5 * (f0 - f2) / curvature)) if curvature < 0.0 else 0.0
     return f1 - 0.25 * (f0 - f2) * shift, xi[k] * float(np.exp(shift * log_step))
-
-
-def _blend(lo: tuple[float, ...], hi: tuple[float, ...], i: int, t: float, w: float) -> float:
-    a = lo[i] + t * (lo[i + 1] - lo[i])
-    b = hi[i] + t * (hi[i + 1] - hi[i])
-    return a + w * (b - a)
 
 
 def creep_curve(params: DriveParams, rail: RailState, theta_bulk: float, speed: float) -> CreepCurve:

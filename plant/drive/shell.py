@@ -1,7 +1,7 @@
 """The thin stateful shell of the drive: :class:`Drive` holds the state, the rail and a creep-curve table."""
 from __future__ import annotations
 
-from .dynamics import _bulk_step, step
+from .dynamics import _advance, _bulk_step, refuse_step
 from .params import DriveParams
 from .peak import creep_curve
 from .state import DRY_RAIL, DriveOutputs, DriveState, RailState
@@ -30,7 +30,6 @@ class Drive:
     def __init__(self, params: DriveParams, state: DriveState = DriveState(), rail: RailState = DRY_RAIL, *,
                  theta_tol: float = 0.1, heating_interval: float = 0.1) -> None:
         self.params = params
-        self._step = step if params.torsion is None else torsional_step
         self.state = DriveState(*(float(c) for c in state)) if params.torsion is None \
             else TorsionalState.of(state, params)
         self.rail = rail
@@ -50,7 +49,8 @@ class Drive:
 
     def curve(self):
         """The creep curve table at the current operating point (rebuilt if it no longer covers it)."""
-        v0 = max(abs(self.state.speed), self.params.v_reg)
+        speed, v_reg = abs(self.state.speed), self.params.v_reg
+        v0 = v_reg if v_reg > speed else speed          # max(|v|, v_reg)
         c = self._curve
         if c is None or not c.covers(v0, self.state.theta_bulk, self.rail, theta_tol=self.theta_tol):
             c = self._curve = creep_curve(self.params, self.rail, self.state.theta_bulk, v0)
@@ -59,14 +59,19 @@ class Drive:
 
     def step(self, torque_request: float, dt: float) -> DriveOutputs:
         """Advance by ``dt`` [s] under ``torque_request`` [N m]; returns the outputs at the entering state."""
-        rail = self.rail
-        u = (float(torque_request), rail.friction, rail.roughness, rail.grade)
-        state, out = self._step(self.state, u, dt, self.params, curve=self.curve(), heat=False)
+        if not dt > 0.0:
+            refuse_step(dt)
+        rail, request, params = self.rail, float(torque_request), self.params
+        u = (request, rail.friction, rail.roughness, rail.grade)
+        if params.torsion is None:
+            state, out = _advance(self.state, u, request, rail.grade, dt, params, self.curve(), False)
+        else:
+            state, out = torsional_step(self.state, u, dt, params, curve=self.curve(), heat=False)
         self._energy += out.frictional_power * dt
         self._heat_time += dt
         if self._heat_time >= self.heating_interval - 1e-12:
             theta = _bulk_step(state.theta_bulk, self._energy / self._heat_time, state.speed, out, self._heat_time,
-                               self.params)
+                               params)
             state = state._replace(theta_bulk=theta)
             self._energy = self._heat_time = 0.0
         self.state, self.outputs = state, out

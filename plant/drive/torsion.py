@@ -40,7 +40,7 @@ from typing import Mapping, NamedTuple
 import numpy as np
 
 from ..errors import ParameterError
-from .dynamics import _accelerations, _as_params, _bulk_step, _evaluate, _heating_rate, _torque_target
+from .dynamics import _accelerations, _as_params, _bulk_step, _evaluate, _heating_rate, _torque_target, refuse_step
 from .forces import _running_resistance_scalar
 from .params import DriveParams
 from .shaft import mode_frequency
@@ -298,7 +298,7 @@ def torsional_step(state, u, dt: float, params: DriveParams, *, curve=None, heat
     ParameterError : dt ≤ 0, no ``torsion`` in ``params``, or a mode above the Nyquist rate
     """
     if not dt > 0.0:
-        raise ParameterError(f"dt: expected > 0 s, got {dt!r}")
+        refuse_step(dt)
     p = params
     s = TorsionalState.of(state, p)
     n = substeps(dt, p)
