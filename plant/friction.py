@@ -147,3 +147,12 @@ class TableFriction:
     @property
     def mu_min(self) -> float:
         return self.mu[-1]
+
+
+_MODELS = frozenset({ConstantFriction, PiecewiseLinearFriction, ExponentialFriction, TableFriction})
+
+
+def is_friction_model(friction: object) -> bool:
+    """``isinstance(friction, FrictionModel)``, this module's models recognised by their type first (the runtime
+    Protocol's check looks the members up on every call, which is slow on the per-table path)."""
+    return type(friction) in _MODELS or isinstance(friction, FrictionModel)

@@ -5,6 +5,7 @@ CONTACT does). Valid for 0.1 ≤ a/b ≤ 10 and 0 ≤ ν ≤ 0.5; outside, :clas
 """
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -61,9 +62,26 @@ def _interpolate(table: list, g: np.ndarray, weights: np.ndarray) -> np.ndarray:
 def kalker_coefficients(aspect, poisson) -> KalkerCoefficients:
     """C11, C22, C23 for the axis ratio ``aspect`` = a/b (0.1…10) and Poisson's ratio (0…0.5).
 
+    One number each (a float or a 0-d array): memoised per pair of values (every creep-curve table of a drive
+    asks for its one contact's), the arrays read-only; arrays: computed.
+
     >>> round(float(kalker_coefficients(0.5, 0.28).c11), 3)
     3.733
     """
+    if np.ndim(aspect) == 0 and np.ndim(poisson) == 0:
+        return _scalar_coefficients(float(aspect), float(poisson))
+    return _coefficients(aspect, poisson)
+
+
+@lru_cache(maxsize=64)
+def _scalar_coefficients(aspect: float, poisson: float) -> KalkerCoefficients:
+    coefficients = _coefficients(aspect, poisson)
+    for c in coefficients:
+        c.flags.writeable = False
+    return coefficients
+
+
+def _coefficients(aspect, poisson) -> KalkerCoefficients:
     aspect = check_range("aspect_ratio a/b", aspect, 0.1 - 1e-12, 10.0 + 1e-12)
     nu = check_range("poisson", poisson, 0.0, 0.5)
     aspect, nu = broadcast(aspect_ratio=aspect, poisson=nu)

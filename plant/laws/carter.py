@@ -13,7 +13,7 @@ import numpy as np
 
 from ..contact import LineContact
 from ..errors import ParameterError, as_float_array, broadcast, check_range
-from ..friction import FrictionModel
+from ..friction import FrictionModel, is_friction_model
 from ..temperature import frictional_power, mean_temperature_line
 from ..thermal import CARTER_SATURATION, saturate, saturate_thermal
 from .base import CreepForces, CreepLaw, ParamSpec, register
@@ -46,7 +46,7 @@ def carter_forces(contact: LineContact, creepage, friction: FrictionModel | floa
     xi, slope, load = broadcast(creepage=xi, contact=carter_slope(contact), load_per_width=contact.load_per_width)
     fx_lin = slope * xi
     zero = np.zeros_like(fx_lin)
-    if isinstance(friction, FrictionModel):
+    if is_friction_model(friction):
         v0 = check_range("speed", speed, 0.0, low_inclusive=False, unit="m/s")
         gain = mean_temperature_line(1.0, contact.a, v0, contact.material)
         sat = saturate_thermal(fx_lin, zero, load, frictional_power(v0, fx_lin, xi), gain, friction,
@@ -55,7 +55,7 @@ def carter_forces(contact: LineContact, creepage, friction: FrictionModel | floa
         sat = saturate(fx_lin, zero, load, check_range("mu", friction, 0.0, low_inclusive=False),
                        CARTER_SATURATION)
     stick = np.sqrt(1.0 - sat.utilisation)  # 1 − κ, since h = 1 − (1 − κ)²
-    return creep_forces(sat, load, thermal=isinstance(friction, FrictionModel), extra={"stick_ratio": stick})
+    return creep_forces(sat, load, thermal=is_friction_model(friction), extra={"stick_ratio": stick})
 
 
 def _only_longitudinal(eta: np.ndarray, phi: np.ndarray) -> None:

@@ -11,11 +11,13 @@ The pure functions :func:`she_linear_forces` and :func:`she_forces` take any fri
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..contact import EllipticContact
 from ..errors import as_float_array, broadcast, check_range
-from ..friction import FrictionModel, PiecewiseLinearFriction
+from ..friction import FrictionModel, PiecewiseLinearFriction, is_friction_model
 from ..kalker import kalker_coefficients
 from ..temperature import frictional_power, mean_temperature_ellipse
 from ..thermal import SHE_SATURATION, SaturatedForces, saturate, saturate_thermal
@@ -34,8 +36,12 @@ THERMAL_FRICTION = (
 
 
 def piecewise_friction(params: dict[str, float]) -> PiecewiseLinearFriction:
-    """The piecewise linear μ(Θ) of a thermal law's resolved parameters (validated by the dataclass)."""
-    return PiecewiseLinearFriction(params["mu_ref"], params["dmu"], params["theta_ref"], params["dtheta"])
+    """The piecewise linear μ(Θ) of a thermal law's resolved parameters (validated by the dataclass; one
+    frozen model per set of values, memoised: every law call of a rail condition asks for the same)."""
+    return _piecewise_friction(params["mu_ref"], params["dmu"], params["theta_ref"], params["dtheta"])
+
+
+_piecewise_friction = lru_cache(maxsize=64, typed=True)(PiecewiseLinearFriction)
 
 
 def creep_forces(sat: SaturatedForces, normal_load: np.ndarray, *, thermal: bool,
@@ -88,7 +94,7 @@ def she_forces(contact: EllipticContact, creepage, lateral_creepage=0.0, spin=0.
     CreepForces (``law`` empty; the registry fills it) with Θ [K] and μ for a friction model.
     """
     fx_lin, fy_lin = she_linear_forces(contact, creepage, lateral_creepage, spin, k_slope=k_slope)
-    if not isinstance(friction, FrictionModel):
+    if not is_friction_model(friction):
         mu = check_range("mu", friction, 0.0, low_inclusive=False)
         return creep_forces(saturate(fx_lin, fy_lin, contact.normal_load, mu, SHE_SATURATION),
                             contact.normal_load, thermal=False)
