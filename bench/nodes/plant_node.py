@@ -82,7 +82,7 @@ class PlantNode(Node):
         self._step_ns = to_ns(step)
         self._dt = self._step_ns / 1e9
         self._last_step_ns = 0
-        self.outputs = Drive(params, state, rail=rail).step(0.0, self._dt)
+        self.outputs = self.drive.evaluate()
         self._every(step, self._integrate)
         self._send_cyclic("WheelSpeed", "MotorFeedback", "VehicleSpeed", "PlantTruth", "PlantTruthPeak")
         if params.torsion is not None and any(m.name == "DriveTorsion" for m in codec.database.messages):
@@ -113,24 +113,26 @@ class PlantNode(Node):
         return self.fresh("TractionCommand", now_ns)
 
     def _request(self, now_ns: int) -> float:
-        return self.torque_request if self._commanded(now_ns) else 0.0
+        return self.torque_request if self.fresh("TractionCommand", now_ns) else 0.0
 
     # -- dynamics --------------------------------------------------------------------------------------
     def _integrate(self, now_ns: int) -> None:
         request = self.applied_request = self._request(now_ns)
-        while self._last_step_ns + self._step_ns <= now_ns:
-            self.outputs = self.drive.step(request, self._dt)
-            self._last_step_ns += self._step_ns
+        last, step_ns, dt, drive = self._last_step_ns, self._step_ns, self._dt, self.drive
+        while last + step_ns <= now_ns:
+            self.outputs = drive.step(request, dt)
+            last = self._last_step_ns = last + step_ns
 
     def plant_state(self, now_ns: int) -> int:
         """PlantState enum value: Standstill, CommandTimeout or Running."""
-        if abs(self.state.speed) < 1e-3 and abs(self.state.torque) < 1.0:
+        s = self.drive.state
+        if abs(s.speed) < 1e-3 and abs(s.torque) < 1.0:
             return PlantState.Standstill
         return PlantState.Running if self._commanded(now_ns) else PlantState.CommandTimeout
 
     # -- outputs ---------------------------------------------------------------------------------------
     def _signals(self, msg_name: str, now_ns: int) -> Mapping[str, float]:
-        s, out = self.state, self.outputs
+        s, out = self.drive.state, self.outputs
         if msg_name == "WheelSpeed":
             return self.saturated(msg_name, {"WheelAngularSpeed": self.sensors[msg_name].sample(s.omega)})
         if msg_name == "MotorFeedback":

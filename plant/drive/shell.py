@@ -1,11 +1,11 @@
 """The thin stateful shell of the drive: :class:`Drive` holds the state, the rail and a creep-curve table."""
 from __future__ import annotations
 
-from .dynamics import _advance, _bulk_step, refuse_step
+from .dynamics import _advance, _bulk_step, _evaluate, refuse_step
 from .params import DriveParams
 from .peak import creep_curve
 from .state import DRY_RAIL, DriveOutputs, DriveState, RailState
-from .torsion import TorsionalState, torsional_step
+from .torsion import TorsionalState, torsional_outputs, torsional_step
 
 
 class Drive:
@@ -49,13 +49,19 @@ class Drive:
 
     def curve(self):
         """The creep curve table at the current operating point (rebuilt if it no longer covers it)."""
-        speed, v_reg = abs(self.state.speed), self.params.v_reg
+        return self._covering()[0]
+
+    def _covering(self):
+        """(the creep curve table covering the current operating point, rebuilt if it did not; the rolling
+        speed max(|v|, v_reg) [m/s])."""
+        state, v_reg = self.state, self.params.v_reg
+        speed = abs(state.speed)
         v0 = v_reg if v_reg > speed else speed          # max(|v|, v_reg)
         c = self._curve
-        if c is None or not c.covers(v0, self.state.theta_bulk, self.rail, theta_tol=self.theta_tol):
-            c = self._curve = creep_curve(self.params, self.rail, self.state.theta_bulk, v0)
+        if c is None or not c.covers(v0, state.theta_bulk, self.rail, theta_tol=self.theta_tol):
+            c = self._curve = creep_curve(self.params, self.rail, state.theta_bulk, v0)
             self.curve_builds += 1
-        return c
+        return c, v0
 
     def step(self, torque_request: float, dt: float) -> DriveOutputs:
         """Advance by ``dt`` [s] under ``torque_request`` [N m]; returns the outputs at the entering state."""
@@ -64,7 +70,7 @@ class Drive:
         rail, request, params = self.rail, float(torque_request), self.params
         u = (request, rail.friction, rail.roughness, rail.grade)
         if params.torsion is None:
-            state, out = _advance(self.state, u, request, rail.grade, dt, params, self.curve(), False)
+            state, out = _advance(self.state, u, request, rail.grade, dt, params, self._covering()[0], False)
         else:
             state, out = torsional_step(self.state, u, dt, params, curve=self.curve(), heat=False)
         self._energy += out.frictional_power * dt
@@ -77,7 +83,15 @@ class Drive:
         self.state, self.outputs = state, out
         return out
 
+    def evaluate(self) -> DriveOutputs:
+        """The outputs at the current state, those the next :meth:`step` returns (no step taken)."""
+        rail, params = self.rail, self.params
+        u = (0.0, rail.friction, rail.roughness, rail.grade)
+        if params.torsion is None:
+            return _evaluate(self.state, u, params, self.curve())[0]
+        return torsional_outputs(self.state, u, params, self.curve())
+
     def peak(self) -> tuple[float, float]:
         """(peak F/N [-], creepage at the peak [-]) at the current operating point, from the cached table."""
-        v0 = max(abs(self.state.speed), self.params.v_reg)
-        return self.curve().peak(v0, self.params.wheel_load)
+        curve, v0 = self._covering()
+        return curve.peak(v0, self.params.wheel_load)

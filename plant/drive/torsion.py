@@ -165,6 +165,13 @@ def _motor_side(out: DriveOutputs, s: TorsionalState, p: DriveParams) -> DriveOu
     return out._replace(motor_speed=s.motor_omega * p.gear_ratio)
 
 
+def torsional_outputs(state, u, params: DriveParams, curve=None) -> DriveOutputs:
+    """The outputs :func:`torsional_step` reports from ``state`` (those at the state entering it), without
+    stepping; ``u`` and ``curve`` as there."""
+    s = TorsionalState.of(state, params)
+    return _motor_side(_evaluate(_rigid(s), u, params, curve)[0], s, params)
+
+
 def torsional_rhs(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.ndarray:
     """dx/dt of the torsional drive, python-control's ``updfcn(t, x, u, params)`` convention.
 

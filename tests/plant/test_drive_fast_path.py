@@ -210,3 +210,18 @@ def test_drive_trajectory_is_the_reference(seed, law, speed, mass):
         assert fast.state == ref.state
         assert fast.peak() == ref.peak()
     assert fast.curve_builds == ref.curve_builds
+
+
+@pytest.mark.parametrize("torsional", [False, True], ids=["rigid", "torsional"])
+def test_evaluate_is_what_the_next_step_reports(torsional):
+    """Drive.evaluate (the plant node's outputs before its first step) gives the outputs of a step, bit for bit,
+    and builds the table the step then uses."""
+    from plant.drive import load_torsion
+    rng = np.random.default_rng(5)
+    p = DriveParams(mass=1.2e5, torsion=load_torsion("torsional-v1") if torsional else None)
+    for s in _states(rng, 20, p.v_reg):
+        rail = RailState(friction=float(rng.uniform(0.05, 0.5)), grade=float(rng.uniform(-20, 20)))
+        drive = Drive(p, s, rail=rail)
+        outputs = drive.evaluate()
+        assert outputs == Drive(p, s, rail=rail).step(float(rng.uniform(-4e4, 4e4)), 1e-3)
+        assert drive.step(0.0, 1e-3) == outputs and drive.curve_builds == 1
