@@ -40,7 +40,7 @@ from typing import Mapping, NamedTuple
 import numpy as np
 
 from ..errors import ParameterError
-from .dynamics import _accelerations, _as_params, _bulk_step, _evaluate, _heating_rate, _torque_target
+from .dynamics import _accelerations, _as_params, _bulk_step, _evaluate, _heating_rate, _torque_target, refuse_step
 from .forces import _running_resistance_scalar
 from .params import DriveParams
 from .shaft import mode_frequency
@@ -163,6 +163,13 @@ def _rigid(s: TorsionalState) -> DriveState:
 def _motor_side(out: DriveOutputs, s: TorsionalState, p: DriveParams) -> DriveOutputs:
     """The outputs with the motor speed of the rotor (not of the wheelset)."""
     return out._replace(motor_speed=s.motor_omega * p.gear_ratio)
+
+
+def torsional_outputs(state, u, params: DriveParams, curve=None) -> DriveOutputs:
+    """The outputs :func:`torsional_step` reports from ``state`` (those at the state entering it), without
+    stepping; ``u`` and ``curve`` as there."""
+    s = TorsionalState.of(state, params)
+    return _motor_side(_evaluate(_rigid(s), u, params, curve)[0], s, params)
 
 
 def torsional_rhs(t: float, x, u, params: DriveParams | Mapping[str, object]) -> np.ndarray:
@@ -298,7 +305,7 @@ def torsional_step(state, u, dt: float, params: DriveParams, *, curve=None, heat
     ParameterError : dt ≤ 0, no ``torsion`` in ``params``, or a mode above the Nyquist rate
     """
     if not dt > 0.0:
-        raise ParameterError(f"dt: expected > 0 s, got {dt!r}")
+        refuse_step(dt)
     p = params
     s = TorsionalState.of(state, p)
     n = substeps(dt, p)
