@@ -2,9 +2,10 @@
 :class:`bench.analysis.plot_process.PlotProcess`): its imports are what it does during the run; then it reads one
 pickled request ``(trace, png, title, wheel_radius)`` from stdin and draws it with
 :func:`bench.analysis.plots.plot_run`. Exit 0 (also when stdin ends without a request), or the error as one line
-on stderr and exit 1."""
+on stderr and exit 1; without the interpreter's teardown (the parent waits for the exit)."""
 from __future__ import annotations
 
+import os
 import pickle
 import sys
 
@@ -31,4 +32,6 @@ def serve() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(serve())
+    status = serve()
+    sys.stderr.flush()
+    os._exit(status)  # the PNG is written and closed: skip the teardown (~0.1 s) the parent would wait for

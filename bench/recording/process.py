@@ -275,6 +275,10 @@ def child_main() -> None:
     replies = sys.stdout.buffer
     sys.stdout = sys.stderr  # a stray print must not corrupt the reply
     _serve(sys.stdin.buffer, replies)
+    # the file is finished and the reply sent: skip the interpreter's teardown (~0.1 s of module finalisation),
+    # which the bench's finish() would wait for at the end of every run
+    sys.stderr.flush()
+    os._exit(0)
 
 
 #: the child's program (``python -c``): python-can's optional ``import asammdf`` (pandas, canmatrix: ~1.1 s of
