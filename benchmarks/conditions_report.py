@@ -19,7 +19,6 @@ from bench.analysis.condition_plots import plot_condition  # noqa: E402
 from plant.conditions import Condition, get_condition, list_conditions, speed_table  # noqa: E402
 from plant.conditions.curve import SpeedPoint  # noqa: E402
 from plant.contact import EllipticContact  # noqa: E402
-from plant.laws import get_law  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 CONTACT = EllipticContact.from_curvatures(100e3, 1.015, 0.4215)
@@ -71,7 +70,7 @@ def numbers() -> str:
         lines.append(_row(f"Polach 2005 {name.lower()} set (polach-v1)", speed_table(published_set(name), CONTACT,
                                                                                      SPEEDS)))
     ck = curtius_kniffler(SPEEDS)
-    lines.append(f"| Curtius-Kniffler adhesion (no creepage) | "
+    lines.append("| Curtius-Kniffler adhesion (no creepage) | "
                  + " | ".join(f"{p.peak_traction_coeff:.3f}" for p in ck) + f" | {_fall(ck)} |")
     lines += ["", "## What makes the peak fall with speed", "",
               "Each mechanism switched off in turn (A = 1: no slip-velocity friction; dmu = 0: no temperature); "

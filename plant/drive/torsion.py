@@ -43,7 +43,6 @@ from ..errors import ParameterError
 from .dynamics import _accelerations, _as_params, _bulk_step, _evaluate, _heating_rate, _torque_target, refuse_step
 from .forces import _running_resistance_scalar
 from .params import DriveParams
-from .shaft import mode_frequency
 from .state import DriveOutputs, DriveState
 
 #: sub-steps per period of the free shaft mode (at least)

@@ -8,7 +8,7 @@ from closed_loop import run
 from controller.estimator import filter_matrices
 from controller.params import EstimatorParams, PIGains, SlipControllerParams, load_params, params_from_dict, save_params
 from controller.slip_controller import ControllerInputs, Mode, SlipController, initial_controller_state, step
-from plant.drive import DRY_RAIL, DriveParams, RailState
+from plant.drive import DRY_RAIL, RailState
 from plant.errors import ParameterError
 
 

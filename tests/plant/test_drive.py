@@ -2,7 +2,6 @@
 solve_ivp, the creep-curve table against the law, the thermal peak, parameter checks."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest

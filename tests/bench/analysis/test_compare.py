@@ -28,7 +28,6 @@ def codec() -> Codec:
 
 
 def test_only_the_oracle_subscribes_to_plant_truth(codec: Codec) -> None:
-    drive = get_scenario("dry-start-v1").drive
     assert set(COMPARED) == set(list_controllers())
     db = codec.database
     truth_ids = {db.get_message_by_name(m).frame_id for m in TRUTH}
@@ -62,7 +61,6 @@ def _peak(codec: Codec, xi: float, counter: int):
 
 
 def test_oracle_takes_its_setpoint_from_plant_truth_peak(codec: Codec) -> None:
-    drive = get_scenario("dry-start-v1").drive
     oracle = controller_node(RunSpec(scenario="dry-start-v1", controller="oracle"), codec=codec)
     assert oracle.handle(_peak(codec, 0.0123, 0))
     assert oracle.controller.state.setpoint == pytest.approx(0.0123, abs=1e-5)

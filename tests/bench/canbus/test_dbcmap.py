@@ -4,7 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from foreign_dbc import UNMAPPED_E2E, foreign_name, write_foreign_dbc
+from foreign_dbc import UNMAPPED_E2E, write_foreign_dbc
 
 from bench.canbus.codec import Codec
 from bench.canbus.dbc import DbcError, E2ESignals, load_dbc

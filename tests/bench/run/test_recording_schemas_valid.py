@@ -2,7 +2,6 @@
 and every signal saturated to its DBC range decodes within that range (the schema's minimum and maximum)."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import jsonschema
 import pytest
