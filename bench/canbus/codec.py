@@ -470,8 +470,7 @@ class Codec:
 
         Raises :class:`FrameError` like :meth:`decode`.
         """
-        if msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame:
-            _check_kind(msg)  # raises
+        _check_kind(msg)
         return self._payload(msg.arbitration_id, bytes(msg.data))
 
     def decode_data(self, frame_id: int, data: bytes | bytearray, *, timestamp: float = 0.0) -> DecodedFrame:
@@ -524,7 +523,7 @@ class Codec:
             spec = self._by_id.get(frame_id)
             if spec is None or len(data) != spec.message.length:
                 spec = self._received_spec(frame_id, data)  # raises
-            values = self._unpacked(spec, data) if spec.layout is None else spec.layout.unpack(data)
+            values = self._unpacked(spec, data)
             if len(self._decode_memo) >= self.DECODE_MEMO_SIZE:
                 self._decode_memo.clear()
             payload = self._decode_memo[key] = Payload(
